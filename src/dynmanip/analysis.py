@@ -1,0 +1,201 @@
+"""One call for everything the paper computes at a state: :func:`analyze`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validation import check_direction
+from .capability import (
+    AccelerationPolytope,
+    acceleration_polytope,
+    acceleration_radius,
+    directional_capability,
+    signed_margin,
+)
+from .dynamics import DynamicsTerms, dynamics_terms
+from .ellipsoid import Ellipsoid, dynamic_manipulability_ellipsoid, kinematic_ellipsoid
+
+__all__ = ["CapabilityAnalysis", "DirectionalCapability", "analyze", "analyze_terms"]
+
+
+@dataclass(frozen=True)
+class DirectionalCapability:
+    """Largest acceleration along a unit direction.
+
+    Attributes
+    ----------
+    direction : (m,) ndarray
+        Unit direction.
+    max : float or None
+        Largest t with ``t * direction`` in the polytope (m/s^2); ``None``
+        when the line misses the polytope.
+    """
+
+    direction: NDArray[np.float64]
+    max: float | None
+
+
+@dataclass(frozen=True)
+class CapabilityAnalysis:
+    """Acceleration capability of an arm at one state (q, qd).
+
+    Attributes
+    ----------
+    robot : str
+        Robot name.
+    terms : DynamicsTerms
+        M, C, G, J, jdot_qdot and x at the state.
+    x_vel, x_grav, x_bias : (m,) ndarray
+        Biases of Eqs. (6), (7) and (12), in m/s^2.
+    polytope : AccelerationPolytope
+        Acceleration polytope corrected for gravity and velocity.
+    ellipsoid : Ellipsoid
+        Weighted dynamic manipulability ellipsoid centred on ``x_bias``.
+    ellipsoid_gravity_only : Ellipsoid
+        The same ellipsoid centred on ``x_grav`` (the robot at rest).
+    kinematic_ellipsoid : Ellipsoid
+        ``{J qd : |qd| <= 1}``.
+    radius : float
+        Acceleration radius r* at this state.
+    margin : float
+        Signed distance from zero acceleration to the polytope boundary.
+    directional : DirectionalCapability or None
+        Present when a direction was asked for.
+    """
+
+    robot: str
+    terms: DynamicsTerms
+    x_vel: NDArray[np.float64]
+    x_grav: NDArray[np.float64]
+    x_bias: NDArray[np.float64]
+    polytope: AccelerationPolytope
+    ellipsoid: Ellipsoid
+    ellipsoid_gravity_only: Ellipsoid
+    kinematic_ellipsoid: Ellipsoid
+    radius: float
+    margin: float
+    directional: DirectionalCapability | None = None
+
+    def to_dict(self) -> dict:
+        """The JSON form printed by ``dynmanip analyze --json`` (nested lists, SI units)."""
+        t = self.terms
+
+        def ell(e: Ellipsoid) -> dict:
+            return {"center": e.center.tolist(), "axes": e.axes.tolist(), "radii": e.radii.tolist()}
+
+        out = {
+            "robot": self.robot,
+            "q": t.q.tolist(),
+            "qd": t.qd.tolist(),
+            "M": t.M.tolist(),
+            "C": t.C.tolist(),
+            "G": t.G.tolist(),
+            "J": t.J.tolist(),
+            "jdot_qdot": t.jdot_qdot.tolist(),
+            "x_vel": self.x_vel.tolist(),
+            "x_grav": self.x_grav.tolist(),
+            "x_bias": self.x_bias.tolist(),
+            "polytope": {
+                "vertices": self.polytope.vertices.tolist(),
+                "normals": self.polytope.normals.tolist(),
+                "offsets": self.polytope.offsets.tolist(),
+                "centroid": self.polytope.centroid.tolist(),
+            },
+            "ellipsoid": ell(self.ellipsoid),
+            "ellipsoid_gravity_only": ell(self.ellipsoid_gravity_only),
+            "radius": self.radius,
+            "margin": self.margin,
+        }
+        if self.directional is not None:
+            out["directional"] = {
+                "direction": self.directional.direction.tolist(),
+                "max": self.directional.max,
+            }
+        return out
+
+
+def analyze_terms(
+    terms: DynamicsTerms,
+    *,
+    tau_min: ArrayLike,
+    tau_max: ArrayLike,
+    direction: ArrayLike | None = None,
+    robot: str = "",
+) -> CapabilityAnalysis:
+    """The capability analysis from precomputed dynamics terms (plain arrays).
+
+    Parameters
+    ----------
+    terms : DynamicsTerms
+    tau_min, tau_max : (n,) array_like
+        Torque limits.
+    direction : (m,) array_like, optional
+        Direction for the directional capability.
+    robot : str
+        Name recorded in the result.
+    """
+    x_vel, x_grav = terms.x_vel, terms.x_grav
+    x_bias = x_vel + x_grav
+    limits = {"tau_min": tau_min, "tau_max": tau_max}
+    polytope = acceleration_polytope(terms.J, terms.M, x_bias=x_bias, **limits)
+    directional = None
+    if direction is not None:
+        d = check_direction("direction", direction, terms.J.shape[0])
+        directional = DirectionalCapability(d, directional_capability(polytope, d))
+    return CapabilityAnalysis(
+        robot=robot,
+        terms=terms,
+        x_vel=x_vel,
+        x_grav=x_grav,
+        x_bias=x_bias,
+        polytope=polytope,
+        ellipsoid=dynamic_manipulability_ellipsoid(terms.J, terms.M, x_bias=x_bias, **limits),
+        ellipsoid_gravity_only=dynamic_manipulability_ellipsoid(
+            terms.J, terms.M, x_bias=x_grav, **limits
+        ),
+        kinematic_ellipsoid=kinematic_ellipsoid(terms.J),
+        radius=acceleration_radius(polytope),
+        margin=signed_margin(polytope),
+        directional=directional,
+    )
+
+
+def analyze(
+    robot, q: ArrayLike, qd: ArrayLike | None = None, *, direction: ArrayLike | None = None
+) -> CapabilityAnalysis:
+    """Analyse the acceleration capability of ``robot`` at the state (q, qd).
+
+    Parameters
+    ----------
+    robot : Robot
+    q : (n,) array_like
+        Joint positions.
+    qd : (n,) array_like, optional
+        Joint velocities; zero (the robot at rest) by default.
+    direction : (m,) array_like, optional
+        Direction for :func:`~dynmanip.capability.directional_capability`.
+
+    Returns
+    -------
+    CapabilityAnalysis
+
+    Examples
+    --------
+    >>> from dynmanip.robot import chiacchio3
+    >>> a = analyze(chiacchio3(), [1.5708, -1.5708, -1.5708], [1, 1, 1])
+    >>> a.x_vel.round(3).tolist()
+    [1.072, 3.697]
+    """
+    if qd is None:
+        qd = np.zeros(robot.n)
+    terms = dynamics_terms(robot, q, qd)
+    return analyze_terms(
+        terms,
+        tau_min=robot.tau_min,
+        tau_max=robot.tau_max,
+        direction=direction,
+        robot=robot.name,
+    )

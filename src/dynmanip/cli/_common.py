@@ -1,0 +1,146 @@
+"""Argument helpers shared by the subcommands."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "CLIError",
+    "parse_vector",
+    "add_robot_arguments",
+    "robot_from_args",
+    "vector_arg",
+    "dump_json",
+]
+
+
+class CLIError(ValueError):
+    """A user error reported as one line on stderr with exit status 2."""
+
+
+def parse_vector(text: str, name: str = "vector") -> np.ndarray:
+    """Parse ``"1.5,-0.2, 3"`` (commas and/or spaces) into a float vector.
+
+    Also accepts ``pi`` multiples such as ``pi/2`` or ``-pi/2`` for convenience.
+    """
+    parts = [p for p in text.replace(",", " ").split() if p]
+    if not parts:
+        raise CLIError(f"{name}: expected comma-separated numbers, got {text!r}")
+    values = []
+    for p in parts:
+        try:
+            values.append(_parse_number(p))
+        except ValueError:
+            raise CLIError(f"{name}: {p!r} is not a number (in {text!r})") from None
+    arr = np.array(values, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise CLIError(f"{name}: values must be finite, got {text!r}")
+    return arr
+
+
+def _parse_number(token: str) -> float:
+    t = token.strip().lower()
+    sign = -1.0 if t.startswith("-") else 1.0
+    body = t.lstrip("+-")
+    if body.startswith("pi"):
+        rest = body[2:]
+        if rest == "":
+            return sign * math.pi
+        if rest.startswith("/"):
+            return sign * math.pi / float(rest[1:])
+        if rest.startswith("*"):
+            return sign * math.pi * float(rest[1:])
+        raise ValueError(token)
+    return float(t)
+
+
+def vector_arg(name: str):
+    """An argparse ``type=`` that parses a vector and names the option on error."""
+
+    def convert(text: str) -> np.ndarray:
+        try:
+            return parse_vector(text, name)
+        except CLIError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = name  # argparse shows this name in its messages
+    return convert
+
+
+def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--robot`` / ``--urdf --frame`` and the model options to a subcommand."""
+    group = parser.add_argument_group("robot model")
+    group.add_argument(
+        "--robot", default=None, help="a named robot (default: chiacchio3); see 'dynmanip robots'"
+    )
+    group.add_argument("--urdf", default=None, help="path to a URDF file of a fixed-base arm")
+    group.add_argument("--frame", default=None, help="end-effector frame of the URDF")
+    group.add_argument(
+        "--axes", default="xyz", help="task-space axes of the URDF frame position (default: xyz)"
+    )
+    group.add_argument(
+        "--tau-limits",
+        type=vector_arg("--tau-limits"),
+        default=None,
+        help="symmetric torque limits N m, comma-separated (default: from the model)",
+    )
+    group.add_argument(
+        "--gravity", type=float, default=9.81, help="gravitational acceleration m/s^2 (9.81)"
+    )
+    group.add_argument(
+        "--payload", type=float, default=0.0, help="point payload at the tip, kg (planar arms)"
+    )
+
+
+def robot_from_args(args: argparse.Namespace):
+    """Build the Robot the user asked for, or raise CLIError/ValueError."""
+    from ..robot import Robot, load_robot
+
+    if not math.isfinite(args.gravity) or args.gravity < 0:
+        raise CLIError(f"--gravity must be a finite non-negative number, got {args.gravity}")
+    if args.urdf is not None:
+        if args.robot is not None:
+            raise CLIError("give either --robot or --urdf, not both")
+        if not args.frame:
+            raise CLIError("--urdf needs --frame NAME (the end-effector frame)")
+        if args.payload:
+            raise CLIError("--payload applies to named planar arms; add the payload to the URDF")
+        return Robot.from_urdf(
+            args.urdf, args.frame, axes=args.axes, tau_limits=args.tau_limits, gravity=args.gravity
+        )
+    if args.frame is not None:
+        raise CLIError("--frame applies to --urdf models")
+    robot = load_robot(args.robot or "chiacchio3", gravity=args.gravity, payload=args.payload)
+    if args.tau_limits is not None:
+        robot = robot.with_limits(tau_limits=args.tau_limits)
+    return robot
+
+
+def dump_json(obj: Any, stream=None) -> None:
+    """Write ``obj`` as JSON (NaN/inf become null) followed by a newline."""
+    stream = sys.stdout if stream is None else stream
+    json.dump(_clean(obj), stream, indent=2, allow_nan=False)
+    stream.write("\n")
+
+
+def _clean(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _clean(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj

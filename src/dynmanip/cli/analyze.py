@@ -1,0 +1,111 @@
+"""``dynmanip analyze``: the capability analysis at one state."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ._common import CLIError, add_robot_arguments, dump_json, robot_from_args, vector_arg
+
+
+def register(sub) -> None:
+    parser = sub.add_parser(
+        "analyze",
+        help="acceleration polytope, ellipsoids and radius at one state (q, qd)",
+        description=(
+            "Compute M, C, G, J, J_dot qd, the biases x_vel and x_grav, the acceleration "
+            "polytope, the weighted dynamic manipulability ellipsoids and the acceleration "
+            "radius at a state.  Vectors are comma-separated; negative values and pi/2 work "
+            "(--q -pi/2,0.5,0)."
+        ),
+    )
+    add_robot_arguments(parser)
+    parser.add_argument("--q", required=True, type=vector_arg("--q"), help="joint positions")
+    parser.add_argument(
+        "--qd", type=vector_arg("--qd"), default=None, help="joint velocities (default: zero)"
+    )
+    parser.add_argument(
+        "--direction",
+        type=vector_arg("--direction"),
+        default=None,
+        help="task-space direction for the directional capability, e.g. -1,0",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..analysis import analyze
+
+    robot = robot_from_args(args)
+    if args.q.size != robot.n:
+        raise CLIError(f"--q must have {robot.n} entries for {robot.name}, got {args.q.size}")
+    if args.qd is not None and args.qd.size != robot.n:
+        raise CLIError(f"--qd must have {robot.n} entries for {robot.name}, got {args.qd.size}")
+    if args.direction is not None and args.direction.size != robot.m:
+        raise CLIError(f"--direction must have {robot.m} entries, got {args.direction.size}")
+    result = analyze(robot, args.q, args.qd, direction=args.direction)
+    if args.json:
+        dump_json(result.to_dict())
+    else:
+        print(format_analysis(result))
+    return 0
+
+
+def _fmt(arr) -> str:
+    a = np.atleast_1d(np.asarray(arr, dtype=float))
+    a = np.where(np.abs(a) < 5e-13, 0.0, a)  # no "-0.0000" from round-off
+    if a.ndim == 1:
+        return "[" + "  ".join(f"{v:9.4f}" for v in a) + "]"
+    return "\n".join(_fmt(row) for row in a)
+
+
+def format_analysis(result) -> str:
+    """A readable multi-line table of a :class:`~dynmanip.analysis.CapabilityAnalysis`."""
+    t = result.terms
+    lines = [f"robot: {result.robot}", ""]
+
+    def block(label: str, value, unit: str = "") -> None:
+        text = _fmt(value).splitlines()
+        head = f"{label:<22s}"
+        lines.append(f"{head}{text[0]}  {unit}".rstrip())
+        lines.extend(" " * 22 + row for row in text[1:])
+
+    block("q", t.q, "rad")
+    block("qd", t.qd, "rad/s")
+    block("x (end-effector)", t.x, "m")
+    block("M", t.M, "kg m^2")
+    block("C", t.C, "N m")
+    block("G", t.G, "N m")
+    block("J", t.J, "m")
+    block("J qd", t.J @ t.qd, "m/s")
+    block("J_dot qd", t.jdot_qdot, "m/s^2")
+    block("x_vel", result.x_vel, "m/s^2")
+    block("x_grav", result.x_grav, "m/s^2")
+    block("x_bias", result.x_bias, "m/s^2")
+    P = result.polytope
+    lines.append("")
+    lines.append(
+        f"acceleration polytope: {P.vertices.shape[0]} vertices, {P.normals.shape[0]} facets, "
+        f"rank {P.rank}"
+    )
+    block("  centroid", P.centroid, "m/s^2")
+    block("  vertices", P.vertices, "m/s^2")
+    e = result.ellipsoid
+    lines.append("weighted dynamic manipulability ellipsoid (gravity + velocity):")
+    block("  center", e.center, "m/s^2")
+    block("  radii", e.radii, "m/s^2")
+    block("  axes (rows)", e.axes)
+    g = result.ellipsoid_gravity_only
+    lines.append("ellipsoid with gravity only:")
+    block("  center", g.center, "m/s^2")
+    block("  radii", g.radii, "m/s^2")
+    lines.append("")
+    lines.append(f"{'acceleration radius r*':<22s}{result.radius:9.4f}  m/s^2")
+    lines.append(f"{'signed margin':<22s}{result.margin:9.4f}  m/s^2")
+    if result.directional is not None:
+        d = result.directional
+        value = "line misses the polytope" if d.max is None else f"{d.max:9.4f}  m/s^2"
+        lines.append(f"{'max along ' + _fmt(d.direction):<22s} {value}")
+    return "\n".join(lines)

@@ -1,0 +1,158 @@
+"""Dynamics terms at a state and the acceleration biases of Eqs. (6), (7) and (12).
+
+The bias functions take plain arrays, so they work for any source of ``M``,
+``C``, ``G``, ``J`` and ``jdot_qdot``; :func:`dynamics_terms` fills them in
+from a :class:`~dynmanip.robot.Robot`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validation import check_matrix, check_square, check_vector
+
+__all__ = [
+    "DynamicsTerms",
+    "dynamics_terms",
+    "velocity_bias",
+    "gravity_bias",
+    "torque_to_acceleration",
+]
+
+
+@dataclass(frozen=True)
+class DynamicsTerms:
+    """The terms of Eqs. (1)-(3) at one state (q, qd).
+
+    Attributes
+    ----------
+    q, qd : (n,) ndarray
+        Joint positions (rad or m) and velocities.
+    M : (n, n) ndarray
+        Mass matrix.
+    C : (n,) ndarray
+        Coriolis and centrifugal torques.
+    G : (n,) ndarray
+        Gravity torques.
+    J : (m, n) ndarray
+        Translational task Jacobian.
+    jdot_qdot : (m,) ndarray
+        J_dot qd, the end-effector acceleration at zero joint acceleration.
+    x : (m,) ndarray
+        End-effector position.
+    """
+
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    M: NDArray[np.float64]
+    C: NDArray[np.float64]
+    G: NDArray[np.float64]
+    J: NDArray[np.float64]
+    jdot_qdot: NDArray[np.float64]
+    x: NDArray[np.float64]
+
+    @property
+    def x_vel(self) -> NDArray[np.float64]:
+        """Velocity bias, Eq. (6), shape (m,)."""
+        return velocity_bias(self.J, self.M, self.C, self.jdot_qdot)
+
+    @property
+    def x_grav(self) -> NDArray[np.float64]:
+        """Gravity bias, Eq. (7), shape (m,)."""
+        return gravity_bias(self.J, self.M, self.G)
+
+    @property
+    def x_bias(self) -> NDArray[np.float64]:
+        """Total bias x_vel + x_grav, Eq. (12), shape (m,)."""
+        return self.x_vel + self.x_grav
+
+
+def dynamics_terms(robot, q: ArrayLike, qd: ArrayLike) -> DynamicsTerms:
+    """Evaluate M, C, G, J, J_dot qd and x for ``robot`` at (q, qd).
+
+    Parameters
+    ----------
+    robot : Robot
+    q, qd : (n,) array_like
+        Joint positions and velocities.
+
+    Returns
+    -------
+    DynamicsTerms
+
+    Examples
+    --------
+    >>> from dynmanip.robot import chiacchio3
+    >>> t = dynamics_terms(chiacchio3(), [1.5708, -1.5708, -1.5708], [1, 1, 1])
+    >>> t.jdot_qdot.round(3).tolist()
+    [-3.2, 3.5]
+    """
+    q = check_vector("q", q, robot.n)
+    qd = check_vector("qd", qd, robot.n)
+    return DynamicsTerms(
+        q=q,
+        qd=qd,
+        M=robot.mass_matrix(q),
+        C=robot.coriolis(q, qd),
+        G=robot.gravity_torque(q),
+        J=robot.jacobian(q),
+        jdot_qdot=robot.jdot_qdot(q, qd),
+        x=robot.position(q),
+    )
+
+
+def torque_to_acceleration(J: ArrayLike, M: ArrayLike) -> NDArray[np.float64]:
+    """The map J M^-1 from joint torque to end-effector acceleration, shape (m, n).
+
+    Solved with a Cholesky-free linear solve rather than an explicit inverse.
+    """
+    M = check_square("M", M)
+    J = check_matrix("J", J, (None, M.shape[0]))
+    return np.linalg.solve(M, J.T).T  # M is symmetric: (M^-1 J^T)^T = J M^-1
+
+
+def velocity_bias(
+    J: ArrayLike, M: ArrayLike, C: ArrayLike, jdot_qdot: ArrayLike
+) -> NDArray[np.float64]:
+    """End-effector acceleration due to joint velocity, Eq. (6).
+
+    .. math:: \\ddot{x}_{vel} = -J M^{-1} C + \\dot{J}\\dot{q}
+
+    Parameters
+    ----------
+    J : (m, n) array_like
+    M : (n, n) array_like
+    C : (n,) array_like
+    jdot_qdot : (m,) array_like
+
+    Returns
+    -------
+    x_vel : (m,) ndarray
+    """
+    JMinv = torque_to_acceleration(J, M)
+    C = check_vector("C", C, JMinv.shape[1])
+    jdot_qdot = check_vector("jdot_qdot", jdot_qdot, JMinv.shape[0])
+    return -JMinv @ C + jdot_qdot
+
+
+def gravity_bias(J: ArrayLike, M: ArrayLike, G: ArrayLike) -> NDArray[np.float64]:
+    """End-effector acceleration due to gravity, Eq. (7).
+
+    .. math:: \\ddot{x}_{grav} = -J M^{-1} G
+
+    Parameters
+    ----------
+    J : (m, n) array_like
+    M : (n, n) array_like
+    G : (n,) array_like
+
+    Returns
+    -------
+    x_grav : (m,) ndarray
+    """
+    JMinv = torque_to_acceleration(J, M)
+    G = check_vector("G", G, JMinv.shape[1])
+    return -JMinv @ G
