@@ -135,6 +135,11 @@ def save_figure(fig, stem: Path) -> list[Path]:
     return paths
 
 
+def _md(text: str) -> str:
+    # A bare "|" (as in |x_vel|) would end a Markdown table cell.
+    return str(text).replace("|", "\\|")
+
+
 def checks_table(checks: Sequence[Check]) -> str:
     """A Markdown table of checks: claim, paper, ours, tolerance, agrees."""
     lines = [
@@ -143,7 +148,8 @@ def checks_table(checks: Sequence[Check]) -> str:
     ]
     for c in checks:
         mark = "yes" if c.passed else "**no**"
-        lines.append(f"| {c.claim} | {c.paper} | {c.ours} | {c.tolerance} | {mark} |")
+        cells = [_md(c.claim), _md(c.paper), _md(c.ours), _md(c.tolerance), mark]
+        lines.append("| " + " | ".join(cells) + " |")
     notes = [f"- *{c.claim}*: {c.note}" for c in checks if c.note]
     if notes:
         lines.append("")

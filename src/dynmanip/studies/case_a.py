@@ -1,0 +1,436 @@
+"""Case study A of the paper: increasing velocity (Section III-A, Figures 1 and 2).
+
+The planar three-link arm at q = [pi/2, -pi/2, -pi/2] with qd = w [1, 1, 1],
+w from 0 to 4 rad/s.  We print every number the paper gives for w = 1 beside
+ours, check its claims about Figure 2 from our sweep, and say where the
+printed values differ from the physics.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..analysis import CapabilityAnalysis, analyze
+from ..capability import empirical_beta
+from ..report import Check, StudyResult, checks_table, save_figure, write_csv, write_json
+from ..robot import Robot, chiacchio3
+
+__all__ = [
+    "Q_CASE_A",
+    "QD_DIRECTION",
+    "PAPER",
+    "run",
+    "sweep",
+    "CaseASweep",
+    "figure1",
+    "figure2",
+]
+
+Q_CASE_A = np.array([np.pi / 2, -np.pi / 2, -np.pi / 2])
+QD_DIRECTION = np.ones(3)
+OMEGA_MAX = 4.0
+SWEEP_POINTS = 401
+
+#: The values printed in Section III-A for w = 1 (three decimals).
+PAPER = {
+    "M": np.array([[4.494, 0.711, -0.100], [0.711, 0.861, 0.050], [-0.100, 0.050, 0.050]]),
+    "C": np.array([4.440, -0.680, -0.480]),
+    "G": np.array([12.569, 12.570, 0.000]),
+    "J": np.array([[-0.500, 0.500, 0.500], [0.800, 0.800, 0.000]]),
+    "Jqd_label": np.array([-3.200, 3.500]),  # printed as "J qd"
+    "x_vel": np.array([1.072, 3.697]),
+    "x_grav": np.array([0.000, -12.400]),
+    "beta": 1.28,
+}
+ROUNDING = 0.0005  # half a unit in the third decimal
+ROUNDING_BETA = 0.005  # beta is printed with two decimals
+
+
+class CaseASweep:
+    """Results along qd = w [1, 1, 1].
+
+    Attributes
+    ----------
+    omega : (k,) ndarray
+        Joint speed w in rad/s.
+    speed : (k,) ndarray
+        |qd| = sqrt(3) w.
+    radius, margin : (k,) ndarray
+        r* and the signed margin in m/s^2.
+    x_vel, x_grav : (k, 2) ndarray
+    """
+
+    def __init__(self, robot: Robot, omega: np.ndarray) -> None:
+        self.omega = omega
+        self.speed = omega * np.linalg.norm(QD_DIRECTION)
+        results = [analyze(robot, Q_CASE_A, w * QD_DIRECTION) for w in omega]
+        self.radius = np.array([r.radius for r in results])
+        self.margin = np.array([r.margin for r in results])
+        self.x_vel = np.array([r.x_vel for r in results])
+        self.x_grav = np.array([r.x_grav for r in results])
+        self.qd = omega[:, None] * QD_DIRECTION
+
+
+def sweep(robot: Robot | None = None, num: int = SWEEP_POINTS) -> CaseASweep:
+    """The velocity sweep of Figure 2 (w from 0 to 4 rad/s, ``num`` points)."""
+    robot = chiacchio3() if robot is None else robot
+    return CaseASweep(robot, np.linspace(0.0, OMEGA_MAX, num))
+
+
+def figure1(robot: Robot, result: CapabilityAnalysis, *, scale: float = 0.02):
+    """Figure 1: the arm, its polytope and ellipsoids drawn at the end-effector.
+
+    Accelerations are drawn at ``x + scale * a`` (``scale`` metres per m/s^2);
+    the top and right axes read in m/s^2 relative to the end-effector.
+    Returns the figure.
+    """
+    import matplotlib.pyplot as plt
+
+    from ..plotting import plot_arm, plot_ellipsoid, plot_point, plot_polytope
+
+    x = result.terms.x
+    fig, ax = plt.subplots(figsize=(6.4, 6.0))
+    ax.set_aspect("equal")
+    plot_polytope(result.polytope, ax, origin=x, scale=scale, label="polytope (gravity + velocity)")
+    # Gravity-only ellipsoid first, the fully corrected one as a white cut-out on top, so the
+    # dark crescent that stays visible is the displacement due to velocity.
+    plot_ellipsoid(
+        result.ellipsoid_gravity_only,
+        ax,
+        origin=x,
+        scale=scale,
+        facecolor="0.45",
+        edgecolor="0.2",
+        label="ellipsoid, gravity only",
+    )
+    plot_ellipsoid(
+        result.ellipsoid,
+        ax,
+        origin=x,
+        scale=scale,
+        facecolor="white",
+        edgecolor="0.2",
+        label="ellipsoid, gravity + velocity",
+        zorder=3,
+    )
+    plot_arm(robot.link_points(Q_CASE_A)[:, :2], ax, color="k", zorder=8)
+    plot_point(x, ax, facecolor="k", label="end-effector", zorder=9)
+    plot_point(
+        x + scale * result.polytope.centroid, ax, facecolor="white", label="polytope centroid"
+    )
+    plot_point(
+        x + scale * result.ellipsoid_gravity_only.center,
+        ax,
+        facecolor="0.55",
+        label="gravity-only ellipsoid centre",
+    )
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    sec_x = ax.secondary_xaxis(
+        "top", functions=(lambda v: (v - x[0]) / scale, lambda a: x[0] + a * scale)
+    )
+    sec_y = ax.secondary_yaxis(
+        "right", functions=(lambda v: (v - x[1]) / scale, lambda a: x[1] + a * scale)
+    )
+    sec_x.set_xlabel(r"$\ddot x_1$ relative to the end-effector (m/s$^2$)")
+    sec_y.set_ylabel(r"$\ddot x_2$ (m/s$^2$)")
+    qd = result.terms.qd
+    ax.set_title(
+        r"$q = [\pi/2, -\pi/2, -\pi/2]$, $\dot q = $" + f"[{qd[0]:g}, {qd[1]:g}, {qd[2]:g}]",
+        fontsize=10,
+        pad=36,
+    )
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=7, frameon=False)
+    ax.margins(0.05)
+    return fig
+
+
+def figure2(data: CaseASweep, *, mark_speed: float | None = None):
+    """Figure 2: r*, |x_vel| and |x_grav| against |qd|.  Returns the figure."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.plot(data.speed, data.radius, color="0.55", linewidth=2.0, label=r"$r^*$")
+    ax.plot(
+        data.speed,
+        np.linalg.norm(data.x_grav, axis=1),
+        color="0.7",
+        linewidth=1.0,
+        label=r"$\|\ddot x_{grav}\|$",
+    )
+    ax.plot(
+        data.speed,
+        np.linalg.norm(data.x_vel, axis=1),
+        color="k",
+        linewidth=2.5,
+        label=r"$\|\ddot x_{vel}\|$",
+    )
+    if mark_speed is not None:
+        ax.annotate(
+            "",
+            xy=(mark_speed, 0),
+            xytext=(mark_speed, -8),
+            arrowprops={"arrowstyle": "->", "color": "k"},
+            annotation_clip=False,
+        )
+        ax.text(mark_speed, -9, r"$\omega = 1$", ha="center", va="top", fontsize=8)
+    ax.set_xlim(0, data.speed[-1])
+    ax.set_ylim(0, None)
+    ax.set_xlabel(r"$\|\dot q\|$ (rad/s)")
+    ax.set_ylabel(r"acceleration (m/s$^2$)")
+    ax.legend(loc="upper left", fontsize=8)
+    return fig
+
+
+def _vec(a) -> str:
+    a = np.asarray(a, dtype=float)
+    a = np.where(np.abs(a) < 5e-13, 0.0, a)
+    if a.ndim == 2:
+        return "[" + "; ".join(" ".join(f"{v:.3f}" for v in row) for row in a) + "]"
+    return "[" + " ".join(f"{v:.3f}" for v in a) + "]"
+
+
+def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Check]:
+    t = r981.terms
+    tol = ROUNDING + 1e-9
+    checks = []
+
+    def close(label, paper, ours, note="", tolerance=tol, tol_text=None):
+        ok = bool(np.all(np.abs(np.asarray(paper) - np.asarray(ours)) <= tolerance))
+        checks.append(
+            Check(
+                claim=label,
+                paper=_vec(paper),
+                ours=_vec(ours),
+                tolerance=tol_text or f"{ROUNDING:g} (printed rounding)",
+                passed=ok,
+                note=note,
+            )
+        )
+
+    close("M", PAPER["M"], t.M)
+    close("C", PAPER["C"], t.C)
+    close(
+        "G (g = 9.81)",
+        PAPER["G"],
+        t.G,
+        note=(
+            "With link 1 vertical G1 = G2 exactly (= 1.28 g), so the printed pair 12.569/12.570 "
+            "means G = 12.5695 and g = 12.5695 / 1.28 = 9.820 m/s^2, not 9.81; see the next row."
+        ),
+    )
+    close(
+        "G (g = 9.82)",
+        PAPER["G"],
+        r982.terms.G,
+        tolerance=0.001,
+        tol_text="0.001 (the printed G1 != G2 is itself a rounding artefact)",
+    )
+    close("J", PAPER["J"], t.J)
+    jqd = t.J @ t.qd
+    close(
+        "vector printed as 'J qd' vs our J_dot qd",
+        PAPER["Jqd_label"],
+        t.jdot_qdot,
+        note=(
+            f"The paper labels this vector J qd, but J qd = {_vec(jqd)} m/s; the printed "
+            "[-3.200 3.500] is J_dot qd (m/s^2), the term Eq. (6) needs, and it reproduces the "
+            "printed x_vel.  The label is a typo."
+        ),
+    )
+    close("x_vel", PAPER["x_vel"], r981.x_vel)
+    implied_g = 9.81 * PAPER["x_grav"][1] / r981.x_grav[1]
+    from_paper_G = -(t.J @ np.linalg.solve(t.M, PAPER["G"]))
+    close(
+        "x_grav (g = 9.81)",
+        PAPER["x_grav"],
+        r981.x_grav,
+        note=(
+            f"The printed -12.400 implies g = {implied_g:.4f} m/s^2, consistent neither with 9.81 "
+            f"(-{abs(r981.x_grav[1]):.3f}) nor with the g = 9.82 the printed G implies "
+            f"(-{abs(r982.x_grav[1]):.3f}); computing -J M^-1 G from the paper's own printed M, "
+            f"J, G gives {_vec(from_paper_G)}.  The paper's x_grav is off by about 0.07 % from "
+            "its own G; we do not know which intermediate rounding produced it."
+        ),
+    )
+    close("x_grav (g = 9.82)", PAPER["x_grav"], r982.x_grav, tolerance=0.005, tol_text="0.005")
+    return checks
+
+
+def _claim_checks(data: CaseASweep, r981: CapabilityAnalysis) -> tuple[list[Check], dict]:
+    checks = []
+    nv, ng = np.linalg.norm(r981.x_vel), np.linalg.norm(r981.x_grav)
+    checks.append(
+        Check(
+            "|x_grav| > 3 |x_vel| at w = 1",
+            "more than three times",
+            f"{ng / nv:.2f} times",
+            "ratio > 3",
+            bool(ng / nv > 3),
+        )
+    )
+    inner = float(r981.x_vel @ r981.x_grav)
+    checks.append(
+        Check("x_vel . x_grav < 0", "negative", f"{inner:.2f} (m/s^2)^2", "< 0", inner < 0)
+    )
+    beta = empirical_beta(data.x_vel[1:], data.qd[1:])
+    ratios = np.linalg.norm(data.x_vel[1:], axis=1) / data.speed[1:] ** 2
+    checks.append(
+        Check(
+            "empirical beta of Eq. (19)",
+            f"{PAPER['beta']:.2f}",
+            f"{beta:.4f}",
+            f"{ROUNDING_BETA:g} (printed rounding)",
+            bool(abs(beta - PAPER["beta"]) <= ROUNDING_BETA),
+        )
+    )
+    spread = float(ratios.max() - ratios.min())
+    checks.append(
+        Check(
+            "|x_vel| grows quadratically (|x_vel| / |qd|^2 constant)",
+            "holds with equality",
+            f"spread of the ratio over the sweep {spread:.1e}",
+            "1e-9",
+            spread <= 1e-9,
+        )
+    )
+    peak = int(np.argmax(data.radius))
+    rising = bool(np.all(np.diff(data.radius[: peak + 1]) > 0))
+    positive = data.radius > 0
+    last_pos = int(np.flatnonzero(positive)[-1])
+    falling = bool(np.all(np.diff(data.radius[peak : last_pos + 1]) < 0))
+    checks.append(
+        Check(
+            "r* rises while |qd| < 3, then falls",
+            "peak at |qd| = 3",
+            f"rises to |qd| = {data.speed[peak]:.2f} (r* = {data.radius[peak]:.2f}), then falls",
+            "peak within 3 +- 0.25 (read off the figure), monotone on both sides",
+            bool(abs(data.speed[peak] - 3.0) <= 0.25 and rising and falling),
+        )
+    )
+    outside = np.flatnonzero(data.margin < 0)
+    exit_speed = float(data.speed[outside[0]]) if outside.size else None
+    checks.append(
+        Check(
+            "the polytope finally stops enclosing the end-effector",
+            "yes, before |qd| = 4 sqrt(3)",
+            "never"
+            if exit_speed is None
+            else f"from |qd| = {exit_speed:.2f} (w = {exit_speed / np.sqrt(3):.2f} rad/s)",
+            "margin < 0 within the sweep",
+            exit_speed is not None,
+        )
+    )
+    facts = {
+        "radius_at_rest": float(data.radius[0]),
+        "radius_peak": float(data.radius[peak]),
+        "speed_at_radius_peak": float(data.speed[peak]),
+        "speed_polytope_leaves_end_effector": exit_speed,
+        "beta_empirical": beta,
+        "grav_over_vel_at_w1": float(ng / nv),
+    }
+    return checks, facts
+
+
+def run(out_dir: Path) -> StudyResult:
+    """Reproduce case study A into ``out_dir``; returns the report section and checks."""
+    out_dir = Path(out_dir)
+    robot = chiacchio3()
+    r981 = analyze(robot, Q_CASE_A, QD_DIRECTION)
+    r982 = analyze(chiacchio3(gravity=9.82), Q_CASE_A, QD_DIRECTION)
+    data = sweep(robot)
+    files: list[Path] = []
+
+    files += save_figure(figure1(robot, r981), out_dir / "figure1")
+    P = r981.polytope
+    write_csv(
+        out_dir / "figure1_polytope.csv",
+        {"vertex_x": P.vertices[:, 0], "vertex_y": P.vertices[:, 1]},
+    )
+    files.append(out_dir / "figure1_polytope.csv")
+    files.append(write_json(out_dir / "figure1.json", r981.to_dict()))
+
+    files += save_figure(figure2(data, mark_speed=float(np.sqrt(3))), out_dir / "figure2")
+    files.append(
+        write_csv(
+            out_dir / "figure2.csv",
+            {
+                "omega": data.omega,
+                "speed": data.speed,
+                "radius": data.radius,
+                "margin": data.margin,
+                "x_vel_norm": np.linalg.norm(data.x_vel, axis=1),
+                "x_grav_norm": np.linalg.norm(data.x_grav, axis=1),
+                "x_vel_x": data.x_vel[:, 0],
+                "x_vel_y": data.x_vel[:, 1],
+                "x_grav_x": data.x_grav[:, 0],
+                "x_grav_y": data.x_grav[:, 1],
+            },
+        )
+    )
+
+    value_checks = _value_checks(r981, r982)
+    claim_checks, facts = _claim_checks(data, r981)
+    checks = value_checks + claim_checks
+    summary = {
+        "q": Q_CASE_A,
+        "qd": QD_DIRECTION,
+        "gravity": robot.gravity,
+        "at_w1": r981.to_dict(),
+        "sweep": facts,
+        "checks": checks,
+    }
+    files.append(write_json(out_dir / "summary.json", summary))
+    report = _report(r981, facts, value_checks, claim_checks)
+    (out_dir / "report.md").write_text(report)
+    files.append(out_dir / "report.md")
+    return StudyResult(
+        name="case-a",
+        title="Increasing velocity",
+        out_dir=out_dir,
+        summary=to_summary(summary),
+        report=report,
+        checks=checks,
+        files=files,
+    )
+
+
+def to_summary(summary: dict) -> dict:
+    from ..report import to_jsonable
+
+    return to_jsonable(summary)
+
+
+def _report(r: CapabilityAnalysis, facts: dict, values: list[Check], claims: list[Check]) -> str:
+    radii = r.ellipsoid.radii
+    return f"""## Case study A: increasing velocity (Figures 1 and 2)
+
+The paper's planar three-link arm (lengths 1.0/0.8/0.5 m, masses 4.0/2.0/0.6 kg, uniform rods,
+L = diag(100, 30, 4) N m) at q = [pi/2, -pi/2, -pi/2] with qd = w [1, 1, 1], g = 9.81 m/s^2
+unless stated.  Files: `figure1.png/.svg` (data: `figure1.json`, `figure1_polytope.csv`),
+`figure2.png/.svg` (data: `figure2.csv`), `summary.json`.
+
+### The printed values at w = 1
+
+{checks_table(values)}
+
+### The claims about Figures 1 and 2
+
+{checks_table(claims)}
+
+At rest the acceleration radius is r* = {facts["radius_at_rest"]:.2f} m/s^2.  At w = 1 the weighted
+ellipsoid has radii {radii[0]:.2f} and {radii[1]:.2f} m/s^2, so the velocity offset
+|x_vel| = {np.linalg.norm(r.x_vel):.2f} m/s^2 is small beside the ellipsoid, as the paper's
+"small offset between the ellipsoids" in Figure 1 says.  Along the sweep r* peaks at
+{facts["radius_peak"]:.2f} m/s^2 when |qd| = {facts["speed_at_radius_peak"]:.2f} rad/s and the
+end-effector leaves the polytope (r* = 0, negative margin) from
+|qd| = {facts["speed_polytope_leaves_end_effector"]:.2f} rad/s.
+
+**Where we differ from the paper, and why.** Everything that does not involve gravity agrees to
+the printed digits.  The vector the paper prints as "J qd" is J_dot qd (the term of Eq. (6)); the
+true J qd is [0.5, 1.6] m/s.  The printed G corresponds to g = 9.82 m/s^2 rather than 9.81, and the
+printed x_grav corresponds to neither exactly (see the notes under the table); the difference is
+at most 0.1 % and changes none of the paper's conclusions.
+"""
