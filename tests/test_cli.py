@@ -1,0 +1,125 @@
+"""The analyze command: its JSON contract, vector parsing and one-line errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from dynmanip.cli import main
+
+KEYS = {
+    "robot", "q", "qd", "M", "C", "G", "J", "jdot_qdot", "x_vel", "x_grav", "x_bias",
+    "polytope", "ellipsoid", "ellipsoid_gravity_only", "radius", "margin",
+}  # fmt: skip
+
+
+def run_cli(capsys, *args):
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_analyze_json_has_exactly_the_contract_keys(capsys):
+    code, out, err = run_cli(
+        capsys, "analyze", "--robot", "chiacchio3", "--q", "1.5708,-1.5708,-1.5708",
+        "--qd", "1,1,1", "--json",
+    )  # fmt: skip
+    assert code == 0 and err == ""
+    data = json.loads(out)
+    assert set(data) == KEYS
+    assert set(data["polytope"]) == {"vertices", "normals", "offsets", "centroid"}
+    assert set(data["ellipsoid"]) == {"center", "axes", "radii"}
+    np.testing.assert_allclose(data["x_vel"], [1.072, 3.697], atol=5e-4)
+    axes = np.array(data["ellipsoid"]["axes"])
+    np.testing.assert_allclose(np.linalg.norm(axes, axis=1), 1.0)
+
+
+def test_analyze_direction_and_negative_values(capsys):
+    for style in (["--q", "-1.57,0.5,0"], ["--q=-1.57,0.5,0"], ["--q", "-pi/2,0.5,0"]):
+        code, out, _ = run_cli(
+            capsys, "analyze", *style, "--qd", "-1,0,2", "--direction", "-1,0", "--json"
+        )
+        assert code == 0
+        data = json.loads(out)
+        assert data["q"][0] == pytest.approx(-1.57, abs=1e-3)
+        assert data["directional"]["direction"] == [-1.0, 0.0]
+        assert isinstance(data["directional"]["max"], float)
+
+
+def test_analyze_directional_max_is_null_when_line_misses(capsys):
+    # Fast enough that the polytope leaves the end-effector behind: sideways lines miss it.
+    code, out, _ = run_cli(
+        capsys, "analyze", "--q", "pi/2,-pi/2,-pi/2", "--qd", "4,4,4", "--direction", "1,0",
+        "--json",
+    )  # fmt: skip
+    data = json.loads(out)
+    assert code == 0 and data["margin"] < 0 and data["radius"] == 0
+    assert data["directional"]["max"] is None
+
+
+def test_analyze_table(capsys):
+    code, out, _ = run_cli(capsys, "analyze", "--q", "pi/2,-pi/2,-pi/2", "--qd", "1,1,1")
+    assert code == 0
+    assert "acceleration radius r*" in out and "J_dot qd" in out and "-0.0000" not in out
+
+
+def test_analyze_urdf_in_3d(capsys, data_dir):
+    code, out, _ = run_cli(
+        capsys, "analyze", "--urdf", str(data_dir / "spatial4.urdf"), "--frame", "tool",
+        "--q", "0.1,0.5,-0.8,0.3", "--qd", "0.5,-1,1,2", "--direction", "0,0,1", "--json",
+    )  # fmt: skip
+    assert code == 0
+    data = json.loads(out)
+    assert len(data["x_vel"]) == 3 and np.array(data["polytope"]["normals"]).shape == (12, 3)
+    assert np.array(data["ellipsoid"]["axes"]).shape == (3, 3)
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--q", "1,2"], "--q must have 3 entries"),
+        (["--q", "1,nan,2"], "finite"),
+        (["--q", "1,a,2"], "not a number"),
+        (["--q", "1,2,3", "--qd", "1,2"], "--qd must have 3 entries"),
+        (["--q", "1,2,3", "--direction", "0,0"], "non-zero"),
+        (["--q", "1,2,3", "--direction", "1,0,0"], "--direction must have 2"),
+        (["--q", "1,2,3", "--tau-limits", "1,0,1"], "positive"),
+        (["--q", "1,2,3", "--robot", "nosuch"], "unknown robot 'nosuch'"),
+        (["--q", "1,2,3", "--gravity", "nan"], "--gravity"),
+        (["--q", "1,2,3", "--payload", "-1"], "payload"),
+        (["--q", "1,2,3", "--urdf", "missing.urdf", "--frame", "tip"], "not found"),
+    ],
+)
+def test_bad_input_gives_one_line_and_status_2(capsys, args, needle):
+    code, out, err = run_cli(capsys, "analyze", *args)
+    assert code == 2 and out == ""
+    assert needle in err
+    assert err.count("\n") == 1
+
+
+def test_bad_urdf_and_unknown_frame(tmp_path, capsys, data_dir):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'></robot")
+    code, _, err = run_cli(capsys, "analyze", "--urdf", str(bad), "--frame", "a", "--q", "0")
+    assert code == 2 and "cannot parse URDF" in err and err.count("\n") == 1
+    code, _, err = run_cli(
+        capsys, "analyze", "--urdf", str(data_dir / "spatial4.urdf"), "--frame", "nope",
+        "--q", "0,0,0,0",
+    )  # fmt: skip
+    assert code == 2 and "unknown frame 'nope'" in err and "tool" in err
+
+
+def test_console_script_entry_point():
+    out = subprocess.run(
+        [sys.executable, "-m", "dynmanip", "analyze", "--q", "0,0", "--json"],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 2
+    assert out.stderr.strip().splitlines() == [
+        "dynmanip analyze: error: --q must have 3 entries for chiacchio3, got 2"
+    ]
