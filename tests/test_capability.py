@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _reference import lp_directional, lp_distance, lp_radius
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from _reference import lp_directional, lp_distance, lp_radius
 from dynmanip import (
     acceleration_polytope,
     acceleration_radius,

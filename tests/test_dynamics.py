@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _reference import PlanarChainLagrangian
 
+from _reference import PlanarChainLagrangian
 from dynmanip import Robot, chiacchio3, dynamics_terms, planar_chain, velocity_bias
 
 CHAINS = [

@@ -6,11 +6,11 @@ import itertools
 
 import numpy as np
 import pytest
-from _reference import brute_force_zonotope
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from _reference import brute_force_zonotope
 from dynmanip import acceleration_polytope, zonotope
 
 
@@ -49,9 +49,10 @@ def test_vertices_counter_clockwise_in_2d(rng):
         z = zonotope(rng.normal(size=(2, 5)), rng.normal(size=2))
         v = z.vertices
         edges = np.roll(v, -1, axis=0) - v
-        turn = edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1] - edges[:, 1] * np.roll(
-            edges, -1, axis=0
-        )[:, 0]
+        turn = (
+            edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1]
+            - edges[:, 1] * np.roll(edges, -1, axis=0)[:, 0]
+        )
         assert np.all(turn > 0)
         # Facet i is the edge from vertex i to vertex i + 1.
         np.testing.assert_allclose(np.einsum("ij,ij->i", z.normals, v), z.offsets)
@@ -93,7 +94,9 @@ def test_support_function_equals_max_over_vertices(G, c):
     z = zonotope(G, c)
     for angle in np.linspace(0, 2 * np.pi, 7):
         d = np.array([np.cos(angle), np.sin(angle)])
-        assert z.support(d) == pytest.approx(np.max(z.vertices @ d), abs=1e-9 * (1 + np.abs(G).sum()))
+        assert z.support(d) == pytest.approx(
+            np.max(z.vertices @ d), abs=1e-9 * (1 + np.abs(G).sum())
+        )
 
 
 def test_parallel_and_zero_generators_are_merged():

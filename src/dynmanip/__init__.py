@@ -15,7 +15,14 @@ order; ``x_vel, x_grav, x_bias`` accelerations biases; ``jdot_qdot`` the
 J_dot qd term.
 """
 
-from .analysis import CapabilityAnalysis, DirectionalCapability, analyze, analyze_terms
+from .analysis import (
+    CapabilityAnalysis,
+    DirectionalCapability,
+    VelocitySweep,
+    analyze,
+    analyze_terms,
+    velocity_sweep,
+)
 from .capability import (
     AccelerationPolytope,
     acceleration_polytope,
@@ -45,6 +52,7 @@ __all__ = [
     "DynamicsTerms",
     "Ellipsoid",
     "Robot",
+    "VelocitySweep",
     "RobotModelError",
     "Zonotope",
     "acceleration_polytope",
@@ -64,6 +72,7 @@ __all__ = [
     "robot_names",
     "signed_margin",
     "velocity_bias",
+    "velocity_sweep",
     "weighted_pseudoinverse",
     "weighted_shape_matrix",
     "zonotope",

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.optimize import lsq_linear
 
 from ._validation import check_direction, check_torque_limits, check_vector
 from .dynamics import torque_to_acceleration
@@ -98,6 +97,8 @@ def distance_to_polytope(polytope: Zonotope, point: ArrayLike | None = None) -> 
     p = np.zeros(polytope.dim) if point is None else check_vector("point", point, polytope.dim)
     if polytope.contains(p):
         return 0.0
+    from scipy.optimize import lsq_linear  # imported here: scipy.optimize is slow to import
+
     G = polytope.generators
     if G.shape[1] == 0:
         return float(np.linalg.norm(polytope.center - p))

@@ -12,8 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import CapabilityAnalysis, analyze
-from ..capability import empirical_beta
+from ..analysis import CapabilityAnalysis, VelocitySweep, analyze, velocity_sweep
 from ..report import Check, StudyResult, checks_table, save_figure, write_csv, write_json
 from ..robot import Robot, chiacchio3
 
@@ -23,7 +22,6 @@ __all__ = [
     "PAPER",
     "run",
     "sweep",
-    "CaseASweep",
     "figure1",
     "figure2",
 ]
@@ -48,35 +46,10 @@ ROUNDING = 0.0005  # half a unit in the third decimal
 ROUNDING_BETA = 0.005  # beta is printed with two decimals
 
 
-class CaseASweep:
-    """Results along qd = w [1, 1, 1].
-
-    Attributes
-    ----------
-    omega : (k,) ndarray
-        Joint speed w in rad/s.
-    speed : (k,) ndarray
-        |qd| = sqrt(3) w.
-    radius, margin : (k,) ndarray
-        r* and the signed margin in m/s^2.
-    x_vel, x_grav : (k, 2) ndarray
-    """
-
-    def __init__(self, robot: Robot, omega: np.ndarray) -> None:
-        self.omega = omega
-        self.speed = omega * np.linalg.norm(QD_DIRECTION)
-        results = [analyze(robot, Q_CASE_A, w * QD_DIRECTION) for w in omega]
-        self.radius = np.array([r.radius for r in results])
-        self.margin = np.array([r.margin for r in results])
-        self.x_vel = np.array([r.x_vel for r in results])
-        self.x_grav = np.array([r.x_grav for r in results])
-        self.qd = omega[:, None] * QD_DIRECTION
-
-
-def sweep(robot: Robot | None = None, num: int = SWEEP_POINTS) -> CaseASweep:
+def sweep(robot: Robot | None = None, num: int = SWEEP_POINTS) -> VelocitySweep:
     """The velocity sweep of Figure 2 (w from 0 to 4 rad/s, ``num`` points)."""
     robot = chiacchio3() if robot is None else robot
-    return CaseASweep(robot, np.linspace(0.0, OMEGA_MAX, num))
+    return velocity_sweep(robot, Q_CASE_A, QD_DIRECTION, np.linspace(0.0, OMEGA_MAX, num))
 
 
 def figure1(robot: Robot, result: CapabilityAnalysis, *, scale: float = 0.02):
@@ -147,7 +120,7 @@ def figure1(robot: Robot, result: CapabilityAnalysis, *, scale: float = 0.02):
     return fig
 
 
-def figure2(data: CaseASweep, *, mark_speed: float | None = None):
+def figure2(data: VelocitySweep, *, mark_speed: float | None = None):
     """Figure 2: r*, |x_vel| and |x_grav| against |qd|.  Returns the figure."""
     import matplotlib.pyplot as plt
 
@@ -259,7 +232,7 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
     return checks
 
 
-def _claim_checks(data: CaseASweep, r981: CapabilityAnalysis) -> tuple[list[Check], dict]:
+def _claim_checks(data: VelocitySweep, r981: CapabilityAnalysis) -> tuple[list[Check], dict]:
     checks = []
     nv, ng = np.linalg.norm(r981.x_vel), np.linalg.norm(r981.x_grav)
     checks.append(
@@ -275,7 +248,7 @@ def _claim_checks(data: CaseASweep, r981: CapabilityAnalysis) -> tuple[list[Chec
     checks.append(
         Check("x_vel . x_grav < 0", "negative", f"{inner:.2f} (m/s^2)^2", "< 0", inner < 0)
     )
-    beta = empirical_beta(data.x_vel[1:], data.qd[1:])
+    beta = data.beta
     ratios = np.linalg.norm(data.x_vel[1:], axis=1) / data.speed[1:] ** 2
     checks.append(
         Check(
