@@ -93,6 +93,16 @@ def distance_to_polytope(polytope: Zonotope, point: ArrayLike | None = None) -> 
     Solved exactly as the box-constrained least-squares problem
     ``min |c + G s - p|`` over ``|s|_inf <= 1`` (bounded-variable least
     squares); 0 when the point lies in the polytope.
+
+    Parameters
+    ----------
+    polytope : Zonotope
+    point : (m,) array_like, optional
+        Defaults to the origin (zero acceleration).
+
+    Returns
+    -------
+    float
     """
     p = np.zeros(polytope.dim) if point is None else check_vector("point", point, polytope.dim)
     if polytope.contains(p):
@@ -138,6 +148,17 @@ def acceleration_radius(polytope: Zonotope, point: ArrayLike | None = None) -> f
     largest sphere centred on the end-effector's zero acceleration that fits
     in the polytope at this state; 0 when zero acceleration lies outside (or
     the polytope is flat).  Equal to ``max(0, signed_margin(...))``.
+
+    Parameters
+    ----------
+    polytope : Zonotope
+    point : (m,) array_like, optional
+        Centre of the ball; defaults to the origin (zero acceleration).
+
+    Returns
+    -------
+    float
+        In m/s^2.
 
     Examples
     --------

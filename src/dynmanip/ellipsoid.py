@@ -156,7 +156,17 @@ def dynamic_manipulability_ellipsoid(
 
 
 def kinematic_ellipsoid(J: ArrayLike) -> Ellipsoid:
-    """The kinematic manipulability ellipsoid ``{J qd : |qd| <= 1}`` (shape ``J^-T J^-1``)."""
+    """The kinematic manipulability ellipsoid ``{J qd : |qd| <= 1}`` (shape ``J^-T J^-1``).
+
+    Parameters
+    ----------
+    J : (m, n) array_like
+
+    Returns
+    -------
+    Ellipsoid
+        Centred at the origin; radii are the singular values of J.
+    """
     J = check_matrix("J", J)
     return ellipsoid_from_map(J)
 
@@ -164,7 +174,16 @@ def kinematic_ellipsoid(J: ArrayLike) -> Ellipsoid:
 def weighted_pseudoinverse(J: ArrayLike, Q: ArrayLike) -> NDArray[np.float64]:
     """Weighted pseudoinverse ``J_Q^+ = Q^-1 J^T (J Q^-1 J^T)^-1``, Eq. (16), shape (n, m).
 
-    Requires ``J`` of full row rank and ``Q`` positive definite.
+    Parameters
+    ----------
+    J : (m, n) array_like
+        Of full row rank.
+    Q : (n, n) array_like
+        Symmetric positive definite weight.
+
+    Returns
+    -------
+    (n, m) ndarray
     """
     Q = check_square("Q", Q)
     J = check_matrix("J", J, (None, Q.shape[0]))
@@ -177,6 +196,17 @@ def weighted_shape_matrix(J: ArrayLike, M: ArrayLike, tau_limits: ArrayLike) -> 
 
     The literal formula of the paper, kept as a cross-check of the SVD route
     in :func:`dynamic_manipulability_ellipsoid`; it fails at singular J.
+
+    Parameters
+    ----------
+    J : (m, n) array_like
+    M : (n, n) array_like
+    tau_limits : (n,) array_like
+        Symmetric torque limits (the diagonal of L).
+
+    Returns
+    -------
+    (m, m) ndarray
     """
     M = check_square("M", M)
     lim = check_vector("tau_limits", tau_limits, M.shape[0])

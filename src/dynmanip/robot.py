@@ -556,6 +556,19 @@ def describe_robots() -> dict[str, str]:
 def load_robot(name: str, *, gravity: float = STANDARD_GRAVITY, payload: float = 0.0) -> Robot:
     """A robot by name (see :func:`robot_names`).
 
+    Parameters
+    ----------
+    name : str
+        E.g. ``"chiacchio3"``.
+    gravity : float, default 9.81
+        Gravitational acceleration in m/s^2.
+    payload : float, default 0
+        Point payload at the tip in kg (planar arms only).
+
+    Returns
+    -------
+    Robot
+
     Raises
     ------
     RobotModelError
