@@ -123,24 +123,9 @@ def robot_from_args(args: argparse.Namespace):
 
 
 def dump_json(obj: Any, stream=None) -> None:
-    """Write ``obj`` as JSON (NaN/inf become null) followed by a newline."""
+    """Write ``obj`` as JSON (numpy types converted, NaN/inf become null) and a newline."""
+    from ..report import to_jsonable
+
     stream = sys.stdout if stream is None else stream
-    json.dump(_clean(obj), stream, indent=2, allow_nan=False)
+    json.dump(to_jsonable(obj), stream, indent=2, allow_nan=False)
     stream.write("\n")
-
-
-def _clean(obj: Any) -> Any:
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
-    if isinstance(obj, (np.floating, float)):
-        f = float(obj)
-        return f if math.isfinite(f) else None
-    if isinstance(obj, np.integer):
-        return int(obj)
-    if isinstance(obj, np.bool_):
-        return bool(obj)
-    return obj
