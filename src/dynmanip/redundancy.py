@@ -161,9 +161,9 @@ def self_motion_velocity(J: ArrayLike, drive: int = 0, speed: float = 1.0) -> ND
     norm = float(np.linalg.norm(w))
     if norm <= DRIVE_TOL:
         raise ValueError(
-            f"joint index {drive} cannot drive the self-motion here: the null space of J "
-            f"has no component along it (|N_k| = {norm:.1e}); the self-motion turns back in "
-            "this joint, choose another drive joint or configuration"
+            f"joint {drive + 1} (index {drive}) cannot drive the self-motion here: the null "
+            f"space of J has no component along it (|N_k| = {norm:.1e}); the self-motion "
+            "turns back in this joint, choose another drive joint or configuration"
         )
     return speed * (N @ w) / norm**2
 
