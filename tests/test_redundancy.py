@@ -278,12 +278,28 @@ def test_continuation_spatial_urdf(arm4):
     assert np.linalg.norm(np.diff(curve.q, axis=0), axis=1).max() < 0.031
 
 
-def test_continuation_stops_at_joint_limits():
+def test_continuation_stops_at_max_points():
     arm = planar_chain(CHIACCHIO3_LENGTHS, CHIACCHIO3_MASSES, tau_limits=CHIACCHIO3_TAU_LIMITS)
-    # The planar chain has no joint limits: the loop closes; cap the points instead.
+    # The planar chain has no joint limits: the loop would close; cap the points instead.
     curve = trace_self_motion(arm, Q0, step=0.02, max_points=40)
-    assert not curve.closed and "max_points" in curve.ends
-    assert len(curve) <= 40
+    assert not curve.closed and curve.ends == ("max_points", "max_points")
+    assert len(curve) == 40
+
+
+def test_continuation_stops_at_joint_limits(tmp_path):
+    # redundant4 with the shoulder limited to [0.4, 0.65] rad: the loop cannot close.
+    text = (DATA / "redundant4.urdf").read_text()
+    old = '<limit lower="-3.1" upper="3.1" effort="45" velocity="3.0"/>'
+    assert text.count(old) == 1
+    path = tmp_path / "limited.urdf"
+    path.write_text(text.replace(old, old.replace('-3.1" upper="3.1', '0.4" upper="0.65')))
+    arm = Robot.from_urdf(path, "tip")
+    curve = trace_self_motion(arm, [0.3, 0.6, -1.0, 0.7], step=0.02)
+    assert not curve.closed
+    assert curve.ends == ("joint_limit", "joint_limit")
+    assert np.all(curve.q[:, 1] >= 0.4) and np.all(curve.q[:, 1] <= 0.65)
+    assert curve.q[:, 1].max() > 0.6 and curve.q[:, 1].min() < 0.45  # it got close to both
+    assert curve.position_error.max() < 1e-9
 
 
 def test_continuation_bad_input(arm, arm4):
