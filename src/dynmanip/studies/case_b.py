@@ -228,18 +228,24 @@ def compute(grid_points: int = GRID_POINTS) -> dict:
     zoom = posture_search(
         robot, sm.configurations(q1_zoom), d, drive=DRIVE, speed=SPEED, x=sm.x, refine=False
     )
+    # Extrema and constraint changes along the curve of Fig. 4: the main grid with its
+    # last ZOOM_WIDTH rad replaced by the dense sweep.
+    keep = q1 < q1_zoom[0]
+    q1_fig = np.concatenate([q1[keep], q1_zoom])
     extrema = {}
     for cond in ("static", "moving"):
-        vals = getattr(search, f"{cond}_accel")
-        act = getattr(search, f"{cond}_active")
+        vals = np.concatenate(
+            [getattr(search, f"{cond}_accel")[keep], getattr(zoom, f"{cond}_accel")]
+        )
+        act = np.vstack([getattr(search, f"{cond}_active")[keep], getattr(zoom, f"{cond}_active")])
         ext = _extrema(vals, act)
         chg = _changes(vals, act)
         ext_idx = {e["index"] for e in ext}
         extrema[cond] = {
-            "extrema": [{**e, "q1": float(q1[e["index"]])} for e in ext],
+            "extrema": [{**e, "q1": float(q1_fig[e["index"]])} for e in ext],
             "changes": [
                 {
-                    "q1": float(0.5 * (q1[i - 1] + q1[i])),
+                    "q1": float(0.5 * (q1_fig[i - 1] + q1_fig[i])),
                     "from": _pattern(act[i - 1]),
                     "to": _pattern(act[i]),
                     "at_extremum": bool({i - 1, i} & ext_idx),
@@ -626,7 +632,7 @@ def _checks(data: dict) -> list[Check]:
             "moving optimum near q = [2.02, -2.34, 0.00], distal links aligned",
             _vec(PAPER_MOVING_Q, 2),
             _vec(mb.q),
-            "q1 within 0.01 rad; |q3| <= 0.15 rad (links 2-3 within 9 deg of aligned)",
+            "q1 within 0.01 rad; abs(q3) <= 0.15 rad (links 2-3 within 9 deg of aligned)",
             bool(near),
             f"The paper's configuration is the junction of the two branches at the end of "
             f"the q1 interval, {_vec(junction, 4)} (q3 = 0), where the self-motion speed "
@@ -651,7 +657,7 @@ def _checks(data: dict) -> list[Check]:
             )
             if ld.get("holds_at_start")
             else "not even at the start",
-            f"|moving - static| <= {LITTLE_DIFFERENCE:.0%} of static from the start to within "
+            f"moving within {LITTLE_DIFFERENCE:.0%} of static from the start to within "
             "0.2 rad of the junction",
             ld_ok,
             (
