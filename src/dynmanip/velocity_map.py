@@ -1336,7 +1336,15 @@ def plot_velocity_manipulability(
     if arm_points is not None:
         plot_arm(np.asarray(arm_points, dtype=float)[:, :m], ax)
     P0 = analysis.polytope
-    plot_polytope(P0, ax, origin=o, scale=scale, label="polytope at rest", zorder=1)
+    plot_polytope(
+        P0,
+        ax,
+        origin=o,
+        scale=scale,
+        label="polytope at rest",
+        zorder=1,
+        alpha=1.0 if m == 2 else 0.2,
+    )
     S = analysis.bias_set(speed, num=num)
     rob = analysis.robustness
     if m == 2:

@@ -21,6 +21,7 @@ _SUBCOMMANDS = (
     "analyze",
     "reproduce",
     "robots",
+    "velocity",
 )
 
 _NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d|pi)", re.IGNORECASE)
