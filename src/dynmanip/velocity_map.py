@@ -1333,8 +1333,6 @@ def plot_velocity_manipulability(
     if origin is None:
         origin = analysis.x if arm_points is not None else np.zeros(m)
     o = check_vector("origin", origin, m)
-    if arm_points is not None:
-        plot_arm(np.asarray(arm_points, dtype=float)[:, :m], ax)
     P0 = analysis.polytope
     plot_polytope(
         P0,
@@ -1356,7 +1354,7 @@ def plot_velocity_manipulability(
                     closed=True,
                     facecolor=ROBUST_FACE,
                     edgecolor="0.25",
-                    label=f"robust polytope, |qd| <= {speed:g}",
+                    label=f"robust polytope, |qd| <= {speed:.3g}",
                     zorder=2,
                 )
             )
@@ -1374,7 +1372,7 @@ def plot_velocity_manipulability(
         ax,
         origin=o + scale * analysis.x_grav,
         scale=scale,
-        label=f"centre reachable, |qd| <= {speed:g}",
+        label=f"centre reachable, |qd| <= {speed:.3g}",
     )
     if qd is not None and m == 2:
         xv = x_vel_from_hessians(analysis.H, check_vector("qd", qd, analysis.H.shape[1]))
@@ -1383,7 +1381,9 @@ def plot_velocity_manipulability(
             Pq, ax, origin=o, scale=scale, facecolor="none", edgecolor="tab:blue", zorder=5
         )
         plot_point(o + scale * Pq.center, ax, facecolor="white", edgecolor="tab:blue", size=6)
-    plot_point(o, ax, facecolor="k", size=6)
+    if arm_points is not None:  # on top, so the polytopes do not hide it
+        plot_arm(np.asarray(arm_points, dtype=float)[:, :m], ax, zorder=4.5)
+    plot_point(o, ax, facecolor="k", size=6, zorder=9)
     plot_point(o + scale * analysis.x_grav, ax, facecolor="0.5", edgecolor="k", size=5)
     return ax
 
