@@ -385,6 +385,8 @@ def run(out_dir: Path) -> StudyResult:
         "fraction": FRACTION,
         "safe_speed": rob.safe_speed,
         "zero_speed": rob.zero_speed,
+        "beta_threshold_safe_speed": math.sqrt((1 - FRACTION) * rob.stationary_radius / b.beta),
+        "beta_threshold_zero_speed": math.sqrt(rob.stationary_radius / b.beta),
         "safe_omega_along_111": rob.safe_speed / math.sqrt(3),
         "zero_omega_along_111": rob.zero_speed / math.sqrt(3),
         "sweep": {
@@ -462,6 +464,14 @@ def _report(va, beta_sweep, sampled, sweep, case_c, checks) -> str:
         "paper's sweep the actual r* first vanishes at the sampled speed "
         + (f"‖q̇‖ = {zero_actual:.2f} rad/s" if zero_actual is not None else "(none)")
         + (", beyond the worst-case zero speed, as it must." if after else "."),
+        "- Eq. (19) alone gives a threshold too: ‖ẍ_vel‖ ≤ β‖q̇‖² moves the polytope by at most "
+        "β v², so r*(q, v) ≥ r*(q, 0) − β v².  With the tight β that guarantees half the radius "
+        f"up to {math.sqrt((1 - rob.fraction) * rob.stationary_radius / b.beta):.3f} rad/s and "
+        f"some radius up to {math.sqrt(rob.stationary_radius / b.beta):.3f} rad/s -- "
+        "conservative by a factor "
+        f"{rob.safe_speed / math.sqrt((1 - rob.fraction) * rob.stationary_radius / b.beta):.2f} "
+        "against the exact facet-wise safe speed, because it ignores *which way* velocity "
+        "pushes each facet.",
         "",
         "![velocity-bias set](velocity_bias_set.png)",
         "",
