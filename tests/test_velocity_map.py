@@ -568,3 +568,18 @@ def test_plot_bias_set_3d_and_radius_curve(spatial3):
     assert marks and marks[0].get_xdata()[0] == pytest.approx(rob.safe_speed)
     assert ax.get_xlabel().startswith("joint speed")
     plt.close(ax.figure)
+
+
+def test_robust_radius_with_asymmetric_torque_limits(arm):
+    """Asymmetric limits shift the polytope; the bound must still hold and be attained."""
+    robot = arm.with_limits(tau_min=[-80.0, -20.0, -3.0], tau_max=[100.0, 30.0, 4.0])
+    q = np.array([0.9, -1.2, 0.7])
+    va = velocity_analysis(robot, q)
+    rob = va.robustness
+    rng = np.random.default_rng(18)
+    for v in (1.0, 0.7 * rob.zero_speed):
+        for qd in _unit(rng, 40, 3) * v:
+            assert _direct_radius(robot, q, qd) >= rob.radius(v) - 1e-9
+        assert _direct_radius(robot, q, rob.worst_qd(v)) == pytest.approx(rob.radius(v), abs=1e-8)
+    sym = velocity_analysis(arm, q).robustness
+    assert rob.stationary_radius != pytest.approx(sym.stationary_radius)
