@@ -1072,7 +1072,12 @@ class RobustnessAlongStates:
         return self.actual_radius - self.robust_radius
 
     def violations(self, atol: float = 1e-9) -> int:
-        """Number of states where the actual r* falls below the a priori bound by > atol."""
+        """Number of states where the actual r* falls below the a priori bound by > atol.
+
+        Checked against ``robust_radius_at_speed`` (the bound for ``|qd|`` exactly
+        the state's speed), the tighter of the two bounds; ``atol`` is relative
+        to the largest stationary radius.
+        """
         scale = max(1.0, float(np.max(self.stationary_radius, initial=0.0)))
         return int(np.sum(self.actual_radius < self.robust_radius_at_speed - atol * scale))
 
