@@ -22,6 +22,7 @@ _SUBCOMMANDS = (
     "posture",
     "reproduce",
     "robots",
+    "velocity",
 )
 
 _NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d|pi)", re.IGNORECASE)

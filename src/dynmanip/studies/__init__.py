@@ -18,6 +18,7 @@ __all__ = ["CASES", "case_names", "reproduce"]
 CASES = {
     "case-a": "case_a",
     "case-b": "case_b",
+    "velocity-map": "velocity",  # beyond the paper; keep after the paper's cases
 }
 
 
