@@ -127,7 +127,5 @@ def test_no_redundancy(capsys, tmp_path):
 
 
 def test_missing_required_option(capsys):
-    with pytest.raises(SystemExit) as exc:
-        main(["posture", "--q", "1,2,3"])
-    assert exc.value.code == 2
+    assert main(["posture", "--q", "1,2,3"]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1

@@ -134,10 +134,7 @@ def test_out_urdf_figure(tmp_path, capsys):
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys, argv, needle):
-    try:
-        code = main(["velocity", *argv])
-    except SystemExit as exc:  # argparse errors
-        code = exc.code
+    code = main(["velocity", *argv])
     assert code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.endswith("\n")
