@@ -124,6 +124,10 @@ def test_acceleration_polytope_validates_inputs():
         acceleration_polytope(np.eye(3), M, [1, 1])
     with pytest.raises(ValueError, match="M must contain only finite"):
         acceleration_polytope(J, [[np.nan, 0], [0, 1]], [1, 1])
+    with pytest.raises(ValueError, match="M must be symmetric"):
+        acceleration_polytope(J, [[1.0, 5.0], [0.0, 1.0]], [1, 1])
+    with pytest.raises(ValueError, match="M must be positive definite"):
+        acceleration_polytope(J, [[1.0, 1.0], [1.0, 1.0]], [1, 1])
     with pytest.raises(ValueError, match="direction must be a non-zero"):
         directional_capability(zonotope(np.eye(2)), [0, 0])
 

@@ -63,12 +63,15 @@ def test_reproduce_case_a_writes_figures_data_and_report(tmp_path):
         assert (d / f"{stem}.svg").exists()
     assert (d / "figure2.csv").read_text().startswith("omega,speed,radius,margin")
     summary = json.loads((d / "summary.json").read_text())
+    # Refined, not grid values: the peak of r* and the speed where the end-effector leaves.
+    assert summary["sweep"]["speed_at_radius_peak"] == pytest.approx(3.128, abs=5e-4)
+    assert summary["sweep"]["speed_polytope_leaves_end_effector"] == pytest.approx(5.824, abs=5e-4)
     assert summary["sweep"]["beta_empirical"] == pytest.approx(1.2832, abs=1e-4)
     report = (tmp_path / "report.md").read_text()
     assert "J_dot qd" in report and "9.82" in report
     failed = {c.claim for c in res.checks if not c.passed}
-    # Exactly the two gravity rows at g = 9.81 disagree with the printed digits.
-    assert failed == {"G (g = 9.81)", "x_grav (g = 9.81)"}
+    # Exactly the two gravity rows disagree with the printed digits (the paper used g ~ 9.82).
+    assert failed == {"G", "x_grav"}
 
 
 def test_figure1_draws_polytope_ellipsoids_and_markers(at_w1):

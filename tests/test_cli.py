@@ -92,6 +92,13 @@ def test_analyze_urdf_in_3d(capsys, data_dir):
         (["--q", "1,2,3", "--gravity", "nan"], "--gravity"),
         (["--q", "1,2,3", "--payload", "-1"], "payload"),
         (["--q", "1,2,3", "--urdf", "missing.urdf", "--frame", "tip"], "not found"),
+        (["--q", "pi/0,0,0"], "'pi/0' is not a number"),
+        (["--q", "1,,2"], "empty entry"),
+        (["--q", "1_0,0,0"], "not a number"),
+        (["--q", ""], "expected comma-separated numbers"),
+        (["--q", "1,2,3", "--axes", "z"], "--axes applies to --urdf"),
+        (["--q", "1,2,3", "--robot", ""], "--robot needs a name"),
+        (["--q", "1,2,3", "--qd", "1e200,0,0"], "qd is too large"),
     ],
 )
 def test_bad_input_gives_one_line_and_status_2(capsys, args, needle):
@@ -101,11 +108,30 @@ def test_bad_input_gives_one_line_and_status_2(capsys, args, needle):
     assert err.count("\n") == 1
 
 
-def test_bad_urdf_and_unknown_frame(tmp_path, capsys, data_dir):
+def test_bad_urdf_is_one_line_even_from_the_native_parser(tmp_path, capfd, data_dir):
+    """urdfdom prints to file descriptor 2 itself; capfd sees that, capsys would not."""
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='x'><link name='a'></robot")
-    code, _, err = run_cli(capsys, "analyze", "--urdf", str(bad), "--frame", "a", "--q", "0")
+    code = main(["analyze", "--urdf", str(bad), "--frame", "a", "--q", "0"])
+    err = capfd.readouterr().err
     assert code == 2 and "cannot parse URDF" in err and err.count("\n") == 1
+    no_effort = tmp_path / "no_effort.urdf"
+    no_effort.write_text(
+        (data_dir / "spatial4.urdf").read_text().replace(' effort="80"', ""), encoding="utf-8"
+    )
+    code = main(["analyze", "--urdf", str(no_effort), "--frame", "tool", "--q", "0,0,0,0"])
+    err = capfd.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "effort" in err
+
+
+def test_unwritable_output_folder_is_a_clean_error(capsys, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    code, _, err = run_cli(capsys, "reproduce", "case-a", "--out", str(blocker / "sub"))
+    assert code == 2 and err.startswith("dynmanip reproduce: error:") and err.count("\n") == 1
+
+
+def test_unknown_frame(capsys, data_dir):
     code, _, err = run_cli(
         capsys, "analyze", "--urdf", str(data_dir / "spatial4.urdf"), "--frame", "nope",
         "--q", "0,0,0,0",

@@ -138,7 +138,7 @@ def signed_margin(polytope: Zonotope, point: ArrayLike | None = None) -> float:
     slack = float(np.min(polytope.offsets - polytope.normals @ p))
     if slack > polytope.tolerance and not polytope.is_flat:
         return slack
-    return -distance_to_polytope(polytope, p)
+    return 0.0 - distance_to_polytope(polytope, p)  # 0.0 - 0.0 is +0.0, never -0.0
 
 
 def acceleration_radius(polytope: Zonotope, point: ArrayLike | None = None) -> float:

@@ -92,7 +92,7 @@ def dynamics_terms(robot, q: ArrayLike, qd: ArrayLike) -> DynamicsTerms:
     """
     q = check_vector("q", q, robot.n)
     qd = check_vector("qd", qd, robot.n)
-    return DynamicsTerms(
+    terms = DynamicsTerms(
         q=q,
         qd=qd,
         M=robot.mass_matrix(q),
@@ -102,15 +102,42 @@ def dynamics_terms(robot, q: ArrayLike, qd: ArrayLike) -> DynamicsTerms:
         jdot_qdot=robot.jdot_qdot(q, qd),
         x=robot.position(q),
     )
+    if not (np.all(np.isfinite(terms.C)) and np.all(np.isfinite(terms.jdot_qdot))):
+        raise ValueError(f"qd is too large: the velocity terms overflow at qd = {qd.tolist()}")
+    return terms
 
 
 def torque_to_acceleration(J: ArrayLike, M: ArrayLike) -> NDArray[np.float64]:
     """The map J M^-1 from joint torque to end-effector acceleration, shape (m, n).
 
-    Solved with a Cholesky-free linear solve rather than an explicit inverse.
+    Parameters
+    ----------
+    J : (m, n) array_like
+    M : (n, n) array_like
+        Symmetric positive definite mass matrix.
+
+    Returns
+    -------
+    (m, n) ndarray
+
+    Raises
+    ------
+    ValueError
+        If M is not symmetric positive definite (e.g. a URDF link without
+        mass or inertia makes it singular).
     """
     M = check_square("M", M)
     J = check_matrix("J", J, (None, M.shape[0]))
+    scale = max(1.0, float(np.abs(M).max(initial=0.0)))
+    if not np.allclose(M, M.T, rtol=0.0, atol=1e-9 * scale):
+        raise ValueError("M must be symmetric (a mass matrix), got an asymmetric matrix")
+    try:
+        np.linalg.cholesky(M)  # the cheapest test of positive definiteness
+    except np.linalg.LinAlgError:
+        raise ValueError(
+            "M must be positive definite; a singular mass matrix usually means a moving link "
+            "without mass or inertia"
+        ) from None
     return np.linalg.solve(M, J.T).T  # M is symmetric: (M^-1 J^T)^T = J M^-1
 
 

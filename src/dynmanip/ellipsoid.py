@@ -210,6 +210,8 @@ def weighted_shape_matrix(J: ArrayLike, M: ArrayLike, tau_limits: ArrayLike) -> 
     """
     M = check_square("M", M)
     lim = check_vector("tau_limits", tau_limits, M.shape[0])
+    if np.any(lim <= 0):
+        raise ValueError(f"tau_limits must be positive, got {lim.tolist()}")
     Q = M @ np.diag(lim**-2.0) @ M
     JQ = weighted_pseudoinverse(J, Q)
     return JQ.T @ Q @ JQ

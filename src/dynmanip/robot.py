@@ -26,7 +26,10 @@ acceleration, so that Eq. (3) of the paper holds: x_dd = J q_dd + jdot_qdot.
 
 from __future__ import annotations
 
+import contextlib
 import os
+import sys
+import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -60,6 +63,27 @@ _AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 
 class RobotModelError(ValueError):
     """A robot description that cannot be used (unreadable URDF, unknown frame, ...)."""
+
+
+@contextlib.contextmanager
+def _captured_native_stderr():
+    """Capture what C++ code writes to file descriptor 2 (urdfdom prints parse errors there).
+
+    Yields a list that receives the captured text, so callers can fold it
+    into one error message instead of letting it spill onto the terminal.
+    """
+    captured: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as tmp:
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield captured
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            captured.append(tmp.read().decode(errors="replace"))
 
 
 def _pin():
@@ -207,12 +231,18 @@ class Robot:
         """
         pin = _pin()
         path = os.fspath(path)
+        if not isinstance(frame, str) or not frame:
+            raise RobotModelError(f"frame must be the name of a URDF link or joint, got {frame!r}")
         if not os.path.isfile(path):
             raise RobotModelError(f"URDF file not found: {path}")
         try:
-            model = pin.buildModelFromUrdf(path)
-        except Exception as exc:  # pinocchio raises bare RuntimeErrors on bad XML
-            raise RobotModelError(f"cannot parse URDF {path}: {str(exc).strip()}") from exc
+            with _captured_native_stderr() as native:
+                model = pin.buildModelFromUrdf(path)
+        except Exception as exc:  # pinocchio raises bare RuntimeError/ValueError on bad XML
+            detail = " ".join(" ".join(native).split())
+            reason = " ".join(str(exc).split())
+            extra = f" (parser: {detail})" if detail else ""
+            raise RobotModelError(f"cannot parse URDF {path}: {reason}{extra}") from exc
         if locked_joints:
             missing = [j for j in locked_joints if not model.existJointName(j)]
             if missing:
@@ -352,8 +382,12 @@ class Robot:
 
     def with_gravity(self, gravity: float) -> Robot:
         """The same robot under another gravitational acceleration (m/s^2)."""
+        try:
+            g = float(gravity)
+        except (TypeError, ValueError):
+            raise ValueError(f"gravity must be a number in m/s^2, got {gravity!r}") from None
         params = list(self._description.params)
-        params[5] = float(gravity)
+        params[5] = g
         return _rebuild(_Description(self._description.kind, tuple(params)))
 
     @property
@@ -403,7 +437,10 @@ def _rebuild(description: _Description) -> Robot:
 
 
 def _set_gravity(model, gravity: float, axis: int) -> None:
-    g = float(gravity)
+    try:
+        g = float(gravity)
+    except (TypeError, ValueError):
+        raise ValueError(f"gravity must be a number in m/s^2, got {gravity!r}") from None
     if not np.isfinite(g) or g < 0:
         raise ValueError(f"gravity must be a finite non-negative number, got {gravity!r}")
     vec = np.zeros(3)

@@ -24,23 +24,30 @@ class CLIError(ValueError):
     """A user error reported as one line on stderr with exit status 2."""
 
 
-def parse_vector(text: str, name: str = "vector") -> np.ndarray:
+def parse_vector(text: str, name: str | None = "vector") -> np.ndarray:
     """Parse ``"1.5,-0.2, 3"`` (commas and/or spaces) into a float vector.
 
     Also accepts ``pi`` multiples such as ``pi/2`` or ``-pi/2`` for convenience.
+    Error messages start with ``name:`` unless ``name`` is None.
     """
-    parts = [p for p in text.replace(",", " ").split() if p]
-    if not parts:
-        raise CLIError(f"{name}: expected comma-separated numbers, got {text!r}")
+    where = f"{name}: " if name else ""
+    fields = [f.strip() for f in text.split(",")] if "," in text else text.split()
+    if not text.strip():
+        raise CLIError(f"{where}expected comma-separated numbers, got {text!r}")
+    if any(not f for f in fields):
+        raise CLIError(f"{where}empty entry in {text!r}")
+    parts = [p for f in fields for p in f.split()]
     values = []
     for p in parts:
         try:
+            if "_" in p:  # float() would read "1_0" as 10
+                raise ValueError(p)
             values.append(_parse_number(p))
-        except ValueError:
-            raise CLIError(f"{name}: {p!r} is not a number (in {text!r})") from None
+        except (ValueError, ZeroDivisionError, OverflowError):
+            raise CLIError(f"{where}{p!r} is not a number (in {text!r})") from None
     arr = np.array(values, dtype=float)
     if not np.all(np.isfinite(arr)):
-        raise CLIError(f"{name}: values must be finite, got {text!r}")
+        raise CLIError(f"{where}values must be finite, got {text!r}")
     return arr
 
 
@@ -65,7 +72,7 @@ def vector_arg(name: str):
 
     def convert(text: str) -> np.ndarray:
         try:
-            return parse_vector(text, name)
+            return parse_vector(text, None)  # argparse prefixes "argument NAME:"
         except CLIError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -116,6 +123,10 @@ def robot_from_args(args: argparse.Namespace):
         )
     if args.frame is not None:
         raise CLIError("--frame applies to --urdf models")
+    if args.axes != "xyz":
+        raise CLIError("--axes applies to --urdf models")
+    if args.robot is not None and not args.robot.strip():
+        raise CLIError("--robot needs a name; see 'dynmanip robots'")
     robot = load_robot(args.robot or "chiacchio3", gravity=args.gravity, payload=args.payload)
     if args.tau_limits is not None:
         robot = robot.with_limits(tau_limits=args.tau_limits)

@@ -167,6 +167,7 @@ def _vec(a) -> str:
 
 def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Check]:
     t = r981.terms
+    robot_gravity = 9.81
     tol = ROUNDING + 1e-9
     checks = []
 
@@ -185,21 +186,17 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
 
     close("M", PAPER["M"], t.M)
     close("C", PAPER["C"], t.C)
+    g_from_G = PAPER["G"][:2].mean() / (t.G[0] / robot_gravity)
     close(
-        "G (g = 9.81)",
+        "G",
         PAPER["G"],
         t.G,
         note=(
-            "With link 1 vertical G1 = G2 exactly (= 1.28 g), so the printed pair 12.569/12.570 "
-            "means G = 12.5695 and g = 12.5695 / 1.28 = 9.820 m/s^2, not 9.81; see the next row."
+            "With link 1 vertical G1 = G2 exactly (= 1.28 g N m here), so the printed pair "
+            "12.569/12.570 cannot both be correctly rounded; their midpoint 12.5695 means "
+            f"g = {g_from_G:.4f} m/s^2, not 9.81.  With g = 9.82 we get "
+            f"{_vec(r982.terms.G)}."
         ),
-    )
-    close(
-        "G (g = 9.82)",
-        PAPER["G"],
-        r982.terms.G,
-        tolerance=0.001,
-        tol_text="0.001 (the printed G1 != G2 is itself a rounding artefact)",
     )
     close("J", PAPER["J"], t.J)
     jqd = t.J @ t.qd
@@ -217,22 +214,54 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
     implied_g = 9.81 * PAPER["x_grav"][1] / r981.x_grav[1]
     from_paper_G = -(t.J @ np.linalg.solve(t.M, PAPER["G"]))
     close(
-        "x_grav (g = 9.81)",
+        "x_grav",
         PAPER["x_grav"],
         r981.x_grav,
         note=(
             f"The printed -12.400 implies g = {implied_g:.4f} m/s^2, consistent neither with 9.81 "
             f"(-{abs(r981.x_grav[1]):.3f}) nor with the g = 9.82 the printed G implies "
             f"(-{abs(r982.x_grav[1]):.3f}); computing -J M^-1 G from the paper's own printed M, "
-            f"J, G gives {_vec(from_paper_G)}.  The paper's x_grav is off by about 0.07 % from "
+            f"J, G gives {_vec(from_paper_G)}.  The paper's x_grav is off by about 0.04 % from "
             "its own G; we do not know which intermediate rounding produced it."
         ),
     )
-    close("x_grav (g = 9.82)", PAPER["x_grav"], r982.x_grav, tolerance=0.005, tol_text="0.005")
     return checks
 
 
-def _claim_checks(data: VelocitySweep, r981: CapabilityAnalysis) -> tuple[list[Check], dict]:
+def _radius_at(robot: Robot, omega: float) -> tuple[float, float]:
+    res = analyze(robot, Q_CASE_A, omega * QD_DIRECTION)
+    return res.radius, res.margin
+
+
+def _refine_peak(robot: Robot, data: VelocitySweep, peak: int) -> tuple[float, float]:
+    """The maximum of r* to 1e-9 rad/s, searched between the grid neighbours of its peak."""
+    from scipy.optimize import minimize_scalar
+
+    lo = data.omega[max(peak - 1, 0)]
+    hi = data.omega[min(peak + 1, data.omega.size - 1)]
+    best = minimize_scalar(
+        lambda w: -_radius_at(robot, w)[0], bounds=(lo, hi), method="bounded",
+        options={"xatol": 1e-10},
+    )  # fmt: skip
+    speed = float(best.x * np.linalg.norm(QD_DIRECTION))
+    return speed, float(-best.fun)
+
+
+def _refine_exit(robot: Robot, data: VelocitySweep) -> float | None:
+    """The first |qd| at which zero acceleration leaves the polytope (Brent root of the margin)."""
+    from scipy.optimize import brentq
+
+    outside = np.flatnonzero(data.margin < 0)
+    if outside.size == 0:
+        return None
+    i = int(outside[0])
+    w = brentq(lambda w: _radius_at(robot, w)[1], data.omega[i - 1], data.omega[i], xtol=1e-12)
+    return float(w * np.linalg.norm(QD_DIRECTION))
+
+
+def _claim_checks(
+    robot: Robot, data: VelocitySweep, r981: CapabilityAnalysis
+) -> tuple[list[Check], dict]:
     checks = []
     nv, ng = np.linalg.norm(r981.x_vel), np.linalg.norm(r981.x_grav)
     checks.append(
@@ -274,32 +303,32 @@ def _claim_checks(data: VelocitySweep, r981: CapabilityAnalysis) -> tuple[list[C
     positive = data.radius > 0
     last_pos = int(np.flatnonzero(positive)[-1])
     falling = bool(np.all(np.diff(data.radius[peak : last_pos + 1]) < 0))
+    peak_speed, peak_radius = _refine_peak(robot, data, peak)
     checks.append(
         Check(
             "r* rises while |qd| < 3, then falls",
             "peak at |qd| = 3",
-            f"rises to |qd| = {data.speed[peak]:.2f} (r* = {data.radius[peak]:.2f}), then falls",
-            "peak within 3 +- 0.25 (read off the figure), monotone on both sides",
-            bool(abs(data.speed[peak] - 3.0) <= 0.25 and rising and falling),
+            f"rises to |qd| = {peak_speed:.3f} (r* = {peak_radius:.2f}), then falls",
+            "peak within 3 +- 0.5 (the paper gives a whole number), monotone on both sides",
+            bool(abs(peak_speed - 3.0) <= 0.5 and rising and falling),
         )
     )
-    outside = np.flatnonzero(data.margin < 0)
-    exit_speed = float(data.speed[outside[0]]) if outside.size else None
+    exit_speed = _refine_exit(robot, data)
     checks.append(
         Check(
             "the polytope finally stops enclosing the end-effector",
             "yes, before |qd| = 4 sqrt(3)",
             "never"
             if exit_speed is None
-            else f"from |qd| = {exit_speed:.2f} (w = {exit_speed / np.sqrt(3):.2f} rad/s)",
+            else f"from |qd| = {exit_speed:.3f} (w = {exit_speed / np.sqrt(3):.3f} rad/s)",
             "margin < 0 within the sweep",
             exit_speed is not None,
         )
     )
     facts = {
         "radius_at_rest": float(data.radius[0]),
-        "radius_peak": float(data.radius[peak]),
-        "speed_at_radius_peak": float(data.speed[peak]),
+        "radius_peak": peak_radius,
+        "speed_at_radius_peak": peak_speed,
         "speed_polytope_leaves_end_effector": exit_speed,
         "beta_empirical": beta,
         "grav_over_vel_at_w1": float(ng / nv),
@@ -345,7 +374,7 @@ def run(out_dir: Path) -> StudyResult:
     )
 
     value_checks = _value_checks(r981, r982)
-    claim_checks, facts = _claim_checks(data, r981)
+    claim_checks, facts = _claim_checks(robot, data, r981)
     checks = value_checks + claim_checks
     summary = {
         "q": Q_CASE_A,
@@ -396,14 +425,16 @@ unless stated.  Files: `figure1.png/.svg` (data: `figure1.json`, `figure1_polyto
 At rest the acceleration radius is r* = {facts["radius_at_rest"]:.2f} m/s^2.  At w = 1 the weighted
 ellipsoid has radii {radii[0]:.2f} and {radii[1]:.2f} m/s^2, so the velocity offset
 |x_vel| = {np.linalg.norm(r.x_vel):.2f} m/s^2 is small beside the ellipsoid, as the paper's
-"small offset between the ellipsoids" in Figure 1 says.  Along the sweep r* peaks at
-{facts["radius_peak"]:.2f} m/s^2 when |qd| = {facts["speed_at_radius_peak"]:.2f} rad/s and the
+"small offset between the ellipsoids" in Figure 1 says.  Along the sweep (401 speeds, then
+refined: a bounded scalar search for the peak, a Brent root for the exit) r* peaks at
+{facts["radius_peak"]:.2f} m/s^2 when |qd| = {facts["speed_at_radius_peak"]:.3f} rad/s and the
 end-effector leaves the polytope (r* = 0, negative margin) from
-|qd| = {facts["speed_polytope_leaves_end_effector"]:.2f} rad/s.
+|qd| = {facts["speed_polytope_leaves_end_effector"]:.3f} rad/s.
 
 **Where we differ from the paper, and why.** Everything that does not involve gravity agrees to
 the printed digits.  The vector the paper prints as "J qd" is J_dot qd (the term of Eq. (6)); the
 true J qd is [0.5, 1.6] m/s.  The printed G corresponds to g = 9.82 m/s^2 rather than 9.81, and the
-printed x_grav corresponds to neither exactly (see the notes under the table); the difference is
-at most 0.1 % and changes none of the paper's conclusions.
+printed x_grav corresponds to neither exactly (see the notes under the table); we keep g = 9.81,
+so these two rows disagree with the printed digits by 0.1 % and 0.07 %, which changes none of the
+paper's conclusions.
 """

@@ -411,8 +411,12 @@ def run(out_dir: Path) -> StudyResult:
 
 
 def _first_zero(speed, radius) -> float | None:
-    idx = np.flatnonzero(radius <= 0.0)
-    return float(speed[idx[0]]) if len(idx) else None
+    """Where the actual r* first reaches 0 along case A's sweep, refined as in case A."""
+    from .case_a import _refine_exit, sweep
+
+    if not np.any(np.asarray(radius) <= 0.0):
+        return None
+    return _refine_exit(chiacchio3(), sweep())
 
 
 def _report(va, beta_sweep, sampled, sweep, case_c, checks) -> str:
@@ -461,7 +465,7 @@ def _report(va, beta_sweep, sampled, sweep, case_c, checks) -> str:
         f"**Safe speed** (r* ≥ {rob.fraction:g} r*(q, 0)): {rob.safe_speed:.3f} rad/s "
         f"(ω = {rob.safe_speed / math.sqrt(3):.3f} along [1, 1, 1]); **zero speed**: "
         f"{rob.zero_speed:.3f} rad/s (ω = {rob.zero_speed / math.sqrt(3):.3f}).  Along the "
-        "paper's sweep the actual r* first vanishes at the sampled speed "
+        "paper's sweep the actual r* first vanishes at "
         + (f"‖q̇‖ = {zero_actual:.2f} rad/s" if zero_actual is not None else "(none)")
         + (", beyond the worst-case zero speed, as it must." if after else "."),
         "- Eq. (19) alone gives a threshold too: ‖ẍ_vel‖ ≤ β‖q̇‖² moves the polytope by at most "
