@@ -27,6 +27,7 @@ exactly.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -190,9 +191,11 @@ def _full_rank(G: NDArray[np.float64], tol: float):
         h = float(np.abs(G).sum())
         return np.array([[-h], [h]]), np.array([[-1.0], [1.0]]), np.array([h, h]), []
     if r == 2:
-        verts, normals, offsets = _polygon(G, tol)
+        fast = _polygon_generic(G, tol)
+        verts, normals, offsets = fast if fast is not None else _polygon(G, tol)
         return verts, normals, offsets, []
-    return _zonohedron(G, tol)
+    fast = _zonohedron_generic(G, tol)
+    return fast if fast is not None else _zonohedron(G, tol)
 
 
 def _merge_parallel(G: NDArray[np.float64], tol: float) -> NDArray[np.float64]:
@@ -289,3 +292,257 @@ def _zonohedron(G: NDArray[np.float64], tol: float):
                 idx.append(len(vertices) - 1)
         faces.append(np.array(idx, dtype=np.int64))
     return np.array(vertices), np.array(normals), np.array(offsets), faces
+
+
+# ---------------------------------------------------------------------------
+# Generic position, vectorized over a stack of states
+# ---------------------------------------------------------------------------
+#
+# Almost every state of a real arm puts the generators of its polytope in
+# *generic position*: none is zero, no two are parallel and (in 3-D) no three
+# are coplanar.  Then a 2-D zonotope of k generators has exactly 2k edges and
+# a 3-D one exactly k(k-1) facets, one pair per pair of generators, and the
+# facets follow from array operations alone.  The functions below compute
+# them for a stack of N generator matrices at once -- the same facets, in the
+# same order, as :func:`_polygon` and :func:`_zonohedron` -- and flag the
+# states that are *not* generic, which the callers send through the general
+# (looping) code above.  :func:`zonotope` uses them with N = 1 and
+# :mod:`dynmanip.batch` with N in the thousands.
+
+
+@dataclass(frozen=True)
+class GenericFacets:
+    """Facets of a stack of full-rank zonotopes in generic position (about the origin).
+
+    Attributes
+    ----------
+    ok : (N,) bool ndarray
+        True where the state is in generic position; the other rows of the
+        arrays below are meaningless and must be recomputed by :func:`zonotope`.
+    normals : (N, F, m) ndarray
+        Unit outward normals, F = 2 (m = 1), 2k (m = 2) or k(k-1) (m = 3).
+    offsets : (N, F) ndarray
+        Offsets of the zonotope centred at the origin: ``normals @ x <= offsets``.
+    generators : (N, m, k) ndarray
+        The generators as oriented by the construction (2-D: into the upper
+        half-plane and sorted by angle; 3-D: first clear component positive).
+    proj : (N, P, k) ndarray or None
+        3-D only: ``n_p . h_j`` for each generator-pair plane p (P = k(k-1)/2,
+        pairs in ``numpy.triu_indices`` order).
+    in_plane : (N, P, k) bool ndarray or None
+        3-D only: which generators lie in plane p (exactly its own pair when ok).
+    """
+
+    ok: NDArray[np.bool_]
+    normals: NDArray[np.float64]
+    offsets: NDArray[np.float64]
+    generators: NDArray[np.float64]
+    proj: NDArray[np.float64] | None = None
+    in_plane: NDArray[np.bool_] | None = None
+
+
+def facet_count(m: int, k: int) -> int:
+    """Number of facets of an m-D zonotope of k generators in generic position."""
+    return {1: 2, 2: 2 * k, 3: k * (k - 1)}[m]
+
+
+def max_facet_count(m: int, k: int) -> int:
+    """The most facets :func:`zonotope` can return for k generators in m dimensions.
+
+    Degenerate (merged, dropped or flat) cases never exceed this: a flat
+    zonotope adds one pair of equality facets per missing dimension.
+    """
+    if m == 1:
+        return 2
+    if m == 2:
+        return max(2 * k, 4)
+    return max(k * (k - 1), 2 * k + 2, 6)
+
+
+# cos(angle) above which two unit vectors are *possibly* parallel.  The exact
+# tests of the looping code (|u - v| < ANGLE_TOL, |n x n'| < ANGLE_TOL) only
+# pass far above this (cos > 1 - 1e-18), so a state that passes this cheaper
+# test is certainly not merged by them; one that fails it goes to them.
+_PARALLEL_COS = 1.0 - 1e-12
+
+
+@functools.lru_cache(maxsize=64)
+def _pairs(k: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    ii, jj = np.triu_indices(k, 1)
+    ii.setflags(write=False)
+    jj.setflags(write=False)
+    return ii, jj
+
+
+def _column_norms(G: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.sqrt(np.sum(G * G, axis=-2))
+
+
+def _any_parallel(units: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Per state, whether two columns of the (N, m, k) unit vectors are possibly parallel."""
+    k = units.shape[2]
+    if k < 2:
+        return np.zeros(units.shape[0], bool)
+    ii, jj = _pairs(k)
+    gram = np.swapaxes(units, 1, 2) @ units
+    return np.any(np.abs(gram[:, ii, jj]) > _PARALLEL_COS, axis=1)
+
+
+def generic_facets(G: NDArray[np.float64], tol: NDArray[np.float64]) -> GenericFacets:
+    """Facets of the zonotopes ``{G[i] s : |s|_inf <= 1}`` for a stack of full-rank G.
+
+    Parameters
+    ----------
+    G : (N, m, k) ndarray
+        Generator matrices, m in {1, 2, 3}; each assumed of rank m (callers
+        check the rank: a rank-deficient state that passes the generic-position
+        tests below is not flagged).
+    tol : (N,) ndarray
+        Absolute tolerance per state, ``RANK_RTOL`` times the largest
+        generator norm, as in :func:`zonotope`.
+
+    Returns
+    -------
+    GenericFacets
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):  # degenerate rows are flagged
+        return _generic_facets(G, tol)
+
+
+def _generic_facets(G, tol) -> GenericFacets:
+    N, m, k = G.shape
+    if m == 1:
+        h = np.abs(G[:, 0, :]).sum(axis=1)
+        normals = np.broadcast_to(np.array([[-1.0], [1.0]]), (N, 2, 1)).copy()
+        return GenericFacets(np.ones(N, bool), normals, np.stack([h, h], axis=1), G)
+    norms = _column_norms(G)
+    ok = np.all(norms > tol[:, None], axis=1)
+    units = G / np.where(norms > 0, norms, 1.0)[:, None, :]
+    ok &= ~_any_parallel(units)
+    if m == 2:
+        return _polygon_facets(G, tol, ok)
+    return _zonohedron_facets(G, units, norms, tol, ok)
+
+
+def _polygon_facets(H, tol, ok) -> GenericFacets:
+    N, _, k = H.shape
+    y, x = H[:, 1, :], H[:, 0, :]
+    t = tol[:, None]
+    # _polygon's orientation into the upper half-plane, then its sort by angle.
+    flip = (y < -t) | ((np.abs(y) <= t) & (x < 0))
+    H = np.where(flip[:, None, :], -H, H)
+    order = np.argsort(np.arctan2(H[:, 1, :], H[:, 0, :]), axis=1)
+    H = H[np.arange(N)[:, None, None], np.arange(2)[None, :, None], order[:, None, :]]
+    edges = 2 * H
+    direc = edges / _column_norms(edges)[:, None, :]
+    normals = np.empty((N, 2 * k, 2))
+    normals[:, :k, 0] = direc[:, 1, :]  # edge direction turned -90 deg
+    normals[:, :k, 1] = -direc[:, 0, :]
+    normals[:, k:] = -normals[:, :k]  # the edges -2h, walked second
+    offsets = np.abs(normals[:, :k] @ H).sum(axis=2)
+    return GenericFacets(ok, normals, np.concatenate([offsets, offsets], axis=1), H)
+
+
+def _zonohedron_facets(G, units, norms, tol, ok) -> GenericFacets:
+    N, _, k = G.shape
+    ii, jj = _pairs(k)
+    P = ii.size
+    if P == 0:  # one generator cannot span 3-D: never full rank
+        return GenericFacets(np.zeros(N, bool), np.zeros((N, 0, 3)), np.zeros((N, 0)), G)
+    # _merge_parallel's canonical orientation: first clearly non-zero component positive.
+    u0, u1, u2 = units[:, 0], units[:, 1], units[:, 2]
+    first = np.where(np.abs(u0) > RANK_RTOL, u0, np.where(np.abs(u1) > RANK_RTOL, u1, u2))
+    sign = np.where(first < 0, -1.0, 1.0)[:, None, :]
+    units = units * sign
+    H = G * sign
+    a, b = units[:, :, ii], units[:, :, jj]
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    c = np.empty((N, 3, P))  # the arithmetic of np.cross
+    c[:, 0] = a1 * b2 - a2 * b1
+    c[:, 1] = a2 * b0 - a0 * b2
+    c[:, 2] = a0 * b1 - a1 * b0
+    sin = _column_norms(c)
+    # Each facet polygon is _polygon of the plane's two generators in the basis
+    # (u_i, n x u_i); h_j must sit clearly above its first axis there.
+    ok &= np.all(sin * norms[:, jj] > 2 * tol[:, None], axis=1)
+    nrm = np.swapaxes(c / sin[:, None, :], 1, 2)  # (N, P, 3) unit plane normals
+    if P > 1:
+        pa, pb = _pairs(P)
+        gram = nrm @ np.swapaxes(nrm, 1, 2)
+        ok &= ~np.any(np.abs(gram[:, pa, pb]) > _PARALLEL_COS, axis=1)
+    proj = nrm @ H  # (N, P, k)
+    in_plane = np.abs(proj) <= ANGLE_TOL * norms[:, None, :]
+    ok &= np.all(np.count_nonzero(in_plane, axis=2) == 2, axis=1)
+    off = np.where(in_plane, 0.0, np.abs(proj)).sum(axis=2)
+    normals = np.empty((N, P, 2, 3))
+    normals[:, :, 0] = nrm
+    normals[:, :, 1] = -nrm
+    return GenericFacets(
+        ok, normals.reshape(N, 2 * P, 3), np.repeat(off, 2, axis=1), H, proj, in_plane
+    )
+
+
+def _polygon_generic(G: NDArray[np.float64], tol: float):
+    """:func:`_polygon` for a generic (m=2, k) G without loops; None if not generic."""
+    f = generic_facets(G[None], np.array([tol]))
+    if not f.ok[0]:
+        return None
+    H = f.generators[0]
+    edges = np.hstack([2 * H, -2 * H])
+    start = -H.sum(axis=1)
+    verts = start + np.vstack([np.zeros(2), np.cumsum(edges.T, axis=0)[:-1]])
+    return verts, f.normals[0], f.offsets[0]
+
+
+# Corner signs (s_i, s_j) of the two generators of a facet's plane, in the
+# order _zonohedron walks the facet polygon: CCW seen from outside.
+_PLUS_CORNERS = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=np.int8)
+_MINUS_CORNERS = np.array([[1, -1], [-1, -1], [-1, 1], [1, 1]], dtype=np.int8)
+
+
+def _zonohedron_generic(G: NDArray[np.float64], tol: float):
+    """:func:`_zonohedron` for a generic (3, k) G without loops; None if not generic.
+
+    Every facet of a generic zonohedron is the parallelogram
+    ``sum_{l != i, j} sign(n . h_l) h_l +- h_i +- h_j``, so each of its
+    corners is ``H s`` for a sign vector ``s``; equal corners of different
+    facets have equal sign vectors, which makes the merging of duplicate
+    vertices exact (and we check that distinct vertices are farther apart
+    than the merge tolerance of :func:`_zonohedron`, falling back otherwise).
+    """
+    k = G.shape[1]
+    if k > 62:  # sign vectors are packed into int64 keys
+        return None
+    f = generic_facets(G[None], np.array([tol]))
+    if not f.ok[0]:
+        return None
+    H, in_plane, proj = f.generators[0], f.in_plane[0], f.proj[0]
+    ii, jj = _pairs(k)
+    P = ii.size
+    base = np.where(in_plane, 0, np.sign(proj)).astype(np.int8)  # (P, k)
+    signs = np.empty((P, 2, 4, k), dtype=np.int8)
+    signs[:, 0] = base[:, None, :]
+    signs[:, 1] = -base[:, None, :]
+    rows = np.arange(P)
+    signs[rows, 0, :, ii] = _PLUS_CORNERS[:, 0]
+    signs[rows, 0, :, jj] = _PLUS_CORNERS[:, 1]
+    signs[rows, 1, :, ii] = _MINUS_CORNERS[:, 0]
+    signs[rows, 1, :, jj] = _MINUS_CORNERS[:, 1]
+    signs = signs.reshape(P * 8, k)
+    keys = (signs > 0).astype(np.int64) @ (np.int64(1) << np.arange(k, dtype=np.int64))
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
+    vertices = signs[first[order]] @ H.T
+    # _zonohedron merges points closer than merge_tol (max-norm); make sure no two
+    # distinct vertices are that close, with room for the round-off of the Gram form.
+    sq = np.einsum("ij,ij->i", vertices, vertices)
+    gap2 = sq[:, None] + sq[None, :] - 2.0 * (vertices @ vertices.T)
+    np.fill_diagonal(gap2, np.inf)
+    merge_tol = max(tol, 1e-12) * 10
+    if gap2.min() <= 3 * (2 * merge_tol) ** 2 + 1e-12 * sq.max():
+        return None
+    idx = rank[inverse.ravel()].reshape(2 * P, 4)
+    return vertices, f.normals[0], f.offsets[0], list(idx)
