@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from ._validation import check_matrix, check_square, check_vector
 
 __all__ = [
+    "BatchTerms",
     "DynamicsTerms",
     "dynamics_terms",
     "velocity_bias",
@@ -70,6 +71,35 @@ class DynamicsTerms:
         return self.x_vel + self.x_grav
 
 
+@dataclass(frozen=True)
+class BatchTerms:
+    """The terms of Eqs. (1)-(3) at N states, stacked along the first axis.
+
+    Filled by :meth:`dynmanip.robot.Robot.batch_terms`; the arrays are those
+    of :class:`DynamicsTerms` with a leading state axis.
+
+    Attributes
+    ----------
+    q, qd : (N, n) ndarray
+    M : (N, n, n) ndarray
+    C, G : (N, n) ndarray
+    J : (N, m, n) ndarray
+    jdot_qdot, x : (N, m) ndarray
+    """
+
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    M: NDArray[np.float64]
+    C: NDArray[np.float64]
+    G: NDArray[np.float64]
+    J: NDArray[np.float64]
+    jdot_qdot: NDArray[np.float64]
+    x: NDArray[np.float64]
+
+    def __len__(self) -> int:
+        return int(self.q.shape[0])
+
+
 def dynamics_terms(robot, q: ArrayLike, qd: ArrayLike) -> DynamicsTerms:
     """Evaluate M, C, G, J, J_dot qd and x for ``robot`` at (q, qd).
 
@@ -92,6 +122,8 @@ def dynamics_terms(robot, q: ArrayLike, qd: ArrayLike) -> DynamicsTerms:
     """
     q = check_vector("q", q, robot.n)
     qd = check_vector("qd", qd, robot.n)
+    if hasattr(robot, "_state_terms"):  # a Robot: one fused pass over pinocchio
+        return DynamicsTerms(q, qd, *robot._state_terms(q, qd))
     return DynamicsTerms(
         q=q,
         qd=qd,

@@ -26,6 +26,7 @@ acceleration, so that Eq. (3) of the paper holds: x_dd = J q_dd + jdot_qdot.
 
 from __future__ import annotations
 
+import functools
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -33,7 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_torque_limits, check_vector
+from ._validation import check_matrix, check_torque_limits, check_vector
+from .dynamics import BatchTerms
 
 __all__ = [
     "Robot",
@@ -42,6 +44,7 @@ __all__ = [
     "planar_chain",
     "load_robot",
     "robot_names",
+    "example_robot_data_dir",
     "CHIACCHIO3_LENGTHS",
     "CHIACCHIO3_MASSES",
     "CHIACCHIO3_TAU_LIMITS",
@@ -160,6 +163,9 @@ class Robot:
         upper[upper > 1e10] = np.inf
         self.q_min, self.q_max = lower, upper
         self._description = description
+        self._axes_list = list(self.axes)
+        self._zeros = np.zeros(self.n)
+        self._lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
     # ------------------------------------------------------------------ builders
     @classmethod
@@ -335,6 +341,79 @@ class Robot:
         pts = [np.array(self._data.oMi[j].translation) for j in range(1, self._model.njoints)]
         pts.append(np.array(self._data.oMf[self._frame_id].translation))
         return np.array(pts)
+
+    # --------------------------------------------------- fused and batched terms
+    def _state_terms(self, q: NDArray[np.float64], qd: NDArray[np.float64]):
+        """M, C, G, J, jdot_qdot and x at one validated state, in one pass.
+
+        The same pinocchio calls as :meth:`mass_matrix`, :meth:`coriolis`,
+        :meth:`gravity_torque`, :meth:`jacobian`, :meth:`jdot_qdot` and
+        :meth:`position` (so the same numbers), without validating six times
+        or running forward kinematics three times.
+        """
+        pin, model, data, fid = self._pin, self._model, self._data, self._frame_id
+        axes = self._axes_list
+        # Classical acceleration first: the calls below overwrite data.v and data.a.
+        pin.forwardKinematics(model, data, q, qd, self._zeros)
+        jdq = pin.getFrameClassicalAcceleration(model, data, fid, self._lwa).linear[axes]
+        pin.updateFramePlacement(model, data, fid)
+        x = data.oMf[fid].translation[axes]
+        J = pin.computeFrameJacobian(model, data, q, fid, self._lwa)[:3][axes]
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        G = np.array(pin.computeGeneralizedGravity(model, data, q))
+        C = np.array(pin.nonLinearEffects(model, data, q, qd)) - G
+        return M, C, G, J, jdq, x
+
+    def batch_terms(self, Q: ArrayLike, QD: ArrayLike | None = None) -> BatchTerms:
+        """M, C, G, J, J_dot qd and x at N states, stacked.
+
+        The loop over states runs here, calling pinocchio per state and writing
+        into preallocated arrays; the results equal those of the single-state
+        methods.
+
+        Parameters
+        ----------
+        Q : (N, n) array_like
+            Joint positions, one state per row.
+        QD : (N, n) array_like, optional
+            Joint velocities; zero by default.
+
+        Returns
+        -------
+        BatchTerms
+        """
+        Q = check_matrix("Q", Q, (None, self.n))
+        QD = np.zeros_like(Q) if QD is None else check_matrix("QD", QD, (None, self.n))
+        if QD.shape != Q.shape:
+            raise ValueError(f"QD must have the shape of Q {Q.shape}, got {QD.shape}")
+        N, n, m = Q.shape[0], self.n, self.m
+        M = np.empty((N, n, n))
+        C = np.empty((N, n))
+        G = np.empty((N, n))
+        J = np.empty((N, m, n))
+        jdq = np.empty((N, m))
+        x = np.empty((N, m))
+        pin, model, data, fid, lwa = self._pin, self._model, self._data, self._frame_id, self._lwa
+        axes, zeros = self._axes_list, self._zeros
+        fk, classical = pin.forwardKinematics, pin.getFrameClassicalAcceleration
+        place, jac = pin.updateFramePlacement, pin.computeFrameJacobian
+        crba, grav, nle = pin.crba, pin.computeGeneralizedGravity, pin.nonLinearEffects
+        oMf = data.oMf
+        for i in range(N):
+            q, qd = Q[i], QD[i]
+            fk(model, data, q, qd, zeros)
+            jdq[i] = classical(model, data, fid, lwa).linear[axes]
+            place(model, data, fid)
+            x[i] = oMf[fid].translation[axes]
+            J[i] = jac(model, data, q, fid, lwa)[:3][axes]
+            M[i] = crba(model, data, q)
+            G[i] = grav(model, data, q)
+            C[i] = nle(model, data, q, qd)
+        iu = np.triu_indices(n, 1)
+        M[:, iu[1], iu[0]] = M[:, iu[0], iu[1]]  # crba fills the upper triangle
+        C -= G
+        return BatchTerms(Q.copy(), QD.copy(), M, C, G, J, jdq, x)
 
     # ---------------------------------------------------------------- misc
     def with_limits(
@@ -538,9 +617,88 @@ def chiacchio3(*, gravity: float = STANDARD_GRAVITY, payload: float = 0.0) -> Ro
     )
 
 
+@dataclass(frozen=True)
+class _ExampleArm:
+    """A fixed-base arm shipped by the ``example-robot-data`` package."""
+
+    urdf: str  # path below example-robot-data's robots/ folder
+    frame: str  # default end-effector frame
+    locked: tuple[str, ...] = ()  # joints that are not part of the arm (gripper fingers)
+
+
+_EXAMPLE_ARMS = {
+    "panda": _ExampleArm(
+        "panda_description/urdf/panda.urdf",
+        "panda_hand_tcp",
+        ("panda_finger_joint1", "panda_finger_joint2"),
+    ),
+    "ur5": _ExampleArm("ur_description/urdf/ur5_robot.urdf", "tool0"),
+    "ur10": _ExampleArm("ur_description/urdf/ur10_robot.urdf", "tool0"),
+    "xarm7": _ExampleArm("xarm_description/urdf/xarm7.urdf", "link_eef"),
+}
+
 _NAMED_ROBOTS = {
     "chiacchio3": "the paper's planar three-link arm (Section III)",
+    "panda": "Franka Emika Panda, 7 arm joints (fingers locked), frame panda_hand_tcp [robots]",
+    "ur5": "Universal Robots UR5, 6 joints, frame tool0 [robots]",
+    "ur10": "Universal Robots UR10, 6 joints, frame tool0 [robots]",
+    "xarm7": "UFACTORY xArm7, 7 joints, frame link_eef [robots]",
 }
+
+_ROBOTS_EXTRA_HINT = "install the optional extra: pip install 'dynmanip[robots]'"
+
+
+@functools.lru_cache(maxsize=1)
+def example_robot_data_dir() -> str:
+    """The ``robots`` folder of the installed ``example-robot-data`` package.
+
+    Found without network access: from the package's Python module where it
+    ships one (``example_robot_data.path``, releases up to 4.x), otherwise
+    from the files the installed distribution lists (``cmeel.prefix/share/
+    example-robot-data/robots`` in the cmeel wheels).
+
+    Raises
+    ------
+    RobotModelError
+        If the package is not installed.
+    """
+    try:
+        from example_robot_data.path import EXAMPLE_ROBOT_DATA_MODEL_DIR  # type: ignore
+
+        if os.path.isdir(EXAMPLE_ROBOT_DATA_MODEL_DIR):
+            return str(EXAMPLE_ROBOT_DATA_MODEL_DIR)
+    except ImportError:
+        pass
+    from importlib import metadata
+
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        raise RobotModelError(
+            f"the named arms need the example-robot-data package; {_ROBOTS_EXTRA_HINT}"
+        ) from None
+    marker = "share/example-robot-data/robots/"
+    for file in dist.files or ():
+        text = str(file).replace("\\", "/")
+        if marker in text:
+            root = text[: text.index(marker) + len(marker)]
+            path = str(dist.locate_file(root))
+            if os.path.isdir(path):
+                return path
+    raise RobotModelError(
+        "example-robot-data is installed but ships no robots/ folder; "
+        f"reinstall it ({_ROBOTS_EXTRA_HINT})"
+    )
+
+
+def _example_arm(name: str, gravity: float, payload: float) -> Robot:
+    spec = _EXAMPLE_ARMS[name]
+    if payload:
+        raise RobotModelError(
+            f"payload applies to the planar arms; {name} takes its inertias from its URDF"
+        )
+    path = os.path.join(example_robot_data_dir(), spec.urdf)
+    return Robot.from_urdf(path, spec.frame, gravity=gravity, locked_joints=spec.locked, name=name)
 
 
 def robot_names() -> list[str]:
@@ -556,12 +714,20 @@ def describe_robots() -> dict[str, str]:
 def load_robot(name: str, *, gravity: float = STANDARD_GRAVITY, payload: float = 0.0) -> Robot:
     """A robot by name (see :func:`robot_names`).
 
+    ``"chiacchio3"`` is built in.  The standard arms (``"panda"``, ``"ur5"``,
+    ``"ur10"``, ``"xarm7"``) come from the URDFs of the ``example-robot-data``
+    package (``pip install 'dynmanip[robots]'``), with the URDF's effort
+    limits as torque limits, gravity along -z and only the arm's joints (the
+    Panda's fingers are locked at their neutral position).
+
     Raises
     ------
     RobotModelError
-        For an unknown name.
+        For an unknown name, or a standard arm without example-robot-data.
     """
     if name == "chiacchio3":
         return chiacchio3(gravity=gravity, payload=payload)
+    if name in _EXAMPLE_ARMS:
+        return _example_arm(name, gravity, payload)
     known = ", ".join(robot_names())
     raise RobotModelError(f"unknown robot {name!r}; known robots: {known} (or use --urdf)")

@@ -378,14 +378,40 @@ def _column_norms(G: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.sqrt(np.sum(G * G, axis=-2))
 
 
-def _any_parallel(units: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """Per state, whether two columns of the (N, m, k) unit vectors are possibly parallel."""
-    k = units.shape[2]
+def _parallel_pairs(vectors: NDArray[np.float64], exact) -> NDArray[np.bool_]:
+    """Per state, whether two of the (N, d, k) unit vectors count as parallel.
+
+    A cheap Gram test picks the candidate pairs; ``exact(a, b)`` -- the test
+    of the looping code, on (c, d) arrays of candidate pairs -- decides them.
+    """
+    N, _, k = vectors.shape
     if k < 2:
-        return np.zeros(units.shape[0], bool)
+        return np.zeros(N, bool)
     ii, jj = _pairs(k)
-    gram = np.swapaxes(units, 1, 2) @ units
-    return np.any(np.abs(gram[:, ii, jj]) > _PARALLEL_COS, axis=1)
+    gram = np.swapaxes(vectors, 1, 2) @ vectors
+    rows, pairs = np.nonzero(np.abs(gram[:, ii, jj]) > _PARALLEL_COS)
+    found = np.zeros(N, bool)
+    if rows.size:
+        a, b = vectors[rows, :, ii[pairs]], vectors[rows, :, jj[pairs]]
+        found[rows[exact(a, b)]] = True
+    return found
+
+
+def _same_direction(a, b):  # _merge_parallel: |u - v| < ANGLE_TOL
+    return np.sqrt(np.sum((a - b) ** 2, axis=1)) < ANGLE_TOL
+
+
+def _same_plane(a, b):  # _zonohedron: |n x n'| < ANGLE_TOL
+    return np.linalg.norm(np.cross(a, b), axis=1) < ANGLE_TOL
+
+
+def _canonical_sign(units: NDArray[np.float64]) -> NDArray[np.float64]:
+    """_merge_parallel's orientation: first clearly non-zero component positive, (N, 1, k)."""
+    first = units[:, -1]
+    for row in range(units.shape[1] - 2, -1, -1):
+        u = units[:, row]
+        first = np.where(np.abs(u) > RANK_RTOL, u, first)
+    return np.where(first < 0, -1.0, 1.0)[:, None, :]
 
 
 def generic_facets(G: NDArray[np.float64], tol: NDArray[np.float64]) -> GenericFacets:
@@ -418,10 +444,12 @@ def _generic_facets(G, tol) -> GenericFacets:
     norms = _column_norms(G)
     ok = np.all(norms > tol[:, None], axis=1)
     units = G / np.where(norms > 0, norms, 1.0)[:, None, :]
-    ok &= ~_any_parallel(units)
+    sign = _canonical_sign(units)
+    units = units * sign
+    ok &= ~_parallel_pairs(units, _same_direction)
     if m == 2:
         return _polygon_facets(G, tol, ok)
-    return _zonohedron_facets(G, units, norms, tol, ok)
+    return _zonohedron_facets(G * sign, units, norms, tol, ok)
 
 
 def _polygon_facets(H, tol, ok) -> GenericFacets:
@@ -443,18 +471,13 @@ def _polygon_facets(H, tol, ok) -> GenericFacets:
     return GenericFacets(ok, normals, np.concatenate([offsets, offsets], axis=1), H)
 
 
-def _zonohedron_facets(G, units, norms, tol, ok) -> GenericFacets:
-    N, _, k = G.shape
+def _zonohedron_facets(H, units, norms, tol, ok) -> GenericFacets:
+    """3-D facets; H and units already in the canonical orientation."""
+    N, _, k = H.shape
     ii, jj = _pairs(k)
     P = ii.size
     if P == 0:  # one generator cannot span 3-D: never full rank
-        return GenericFacets(np.zeros(N, bool), np.zeros((N, 0, 3)), np.zeros((N, 0)), G)
-    # _merge_parallel's canonical orientation: first clearly non-zero component positive.
-    u0, u1, u2 = units[:, 0], units[:, 1], units[:, 2]
-    first = np.where(np.abs(u0) > RANK_RTOL, u0, np.where(np.abs(u1) > RANK_RTOL, u1, u2))
-    sign = np.where(first < 0, -1.0, 1.0)[:, None, :]
-    units = units * sign
-    H = G * sign
+        return GenericFacets(np.zeros(N, bool), np.zeros((N, 0, 3)), np.zeros((N, 0)), H)
     a, b = units[:, :, ii], units[:, :, jj]
     a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
     b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
@@ -466,11 +489,9 @@ def _zonohedron_facets(G, units, norms, tol, ok) -> GenericFacets:
     # Each facet polygon is _polygon of the plane's two generators in the basis
     # (u_i, n x u_i); h_j must sit clearly above its first axis there.
     ok &= np.all(sin * norms[:, jj] > 2 * tol[:, None], axis=1)
-    nrm = np.swapaxes(c / sin[:, None, :], 1, 2)  # (N, P, 3) unit plane normals
-    if P > 1:
-        pa, pb = _pairs(P)
-        gram = nrm @ np.swapaxes(nrm, 1, 2)
-        ok &= ~np.any(np.abs(gram[:, pa, pb]) > _PARALLEL_COS, axis=1)
+    nrm_cols = c / sin[:, None, :]  # (N, 3, P) unit plane normals
+    ok &= ~_parallel_pairs(nrm_cols, _same_plane)
+    nrm = np.swapaxes(nrm_cols, 1, 2)
     proj = nrm @ H  # (N, P, k)
     in_plane = np.abs(proj) <= ANGLE_TOL * norms[:, None, :]
     ok &= np.all(np.count_nonzero(in_plane, axis=2) == 2, axis=1)

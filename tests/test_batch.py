@@ -1,0 +1,213 @@
+"""Batched analysis equals the single-state analysis, state by state.
+
+The batched geometry (dynmanip.batch, dynmanip.zonotope.generic_facets) is a
+second implementation of what dynmanip.analysis.analyze computes one state at
+a time; these tests hold the two together to 1e-9 on seeded states of the
+planar arm and the Panda, in the inside, outside and degenerate cases, and
+check the loop-free zonotope path against the looping one it replaces.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+import numpy as np
+import pytest
+
+from _reference import brute_force_zonotope
+from dynmanip.analysis import analyze
+from dynmanip.batch import BatchAnalysis, analyze_batch, iter_analyze_batch
+from dynmanip.robot import chiacchio3, load_robot, planar_chain
+
+zmod = importlib.import_module("dynmanip.zonotope")
+
+TOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return load_robot("panda")
+
+
+def _states(robot, N, speed, seed):
+    rng = np.random.default_rng(seed)
+    lo = np.where(np.isfinite(robot.q_min), robot.q_min, -np.pi)
+    hi = np.where(np.isfinite(robot.q_max), robot.q_max, np.pi)
+    Q = rng.uniform(lo, hi, (N, robot.n))
+    QD = rng.normal(size=(N, robot.n))
+    QD *= speed / np.linalg.norm(QD, axis=1)[:, None]
+    return Q, QD
+
+
+def _assert_matches_single(robot, res: BatchAnalysis, Q, QD, direction):
+    for i in range(Q.shape[0]):
+        a = analyze(robot, Q[i], QD[i], direction=direction)
+        scale = 1.0 + np.abs(a.polytope.offsets).max()
+        np.testing.assert_allclose(res.x_vel[i], a.x_vel, atol=TOL * scale, rtol=0)
+        np.testing.assert_allclose(res.x_grav[i], a.x_grav, atol=TOL * scale, rtol=0)
+        np.testing.assert_allclose(res.x[i], a.terms.x, atol=TOL, rtol=0)
+        np.testing.assert_allclose(res.center[i], a.polytope.center, atol=TOL * scale, rtol=0)
+        assert res.margin[i] == pytest.approx(a.margin, abs=TOL * scale)
+        assert res.radius[i] == pytest.approx(a.radius, abs=TOL * scale)
+        assert res.rank[i] == a.polytope.rank
+        k = res.facet_count[i]
+        assert k == a.polytope.normals.shape[0]
+        np.testing.assert_allclose(res.normals[i, :k], a.polytope.normals, atol=TOL, rtol=0)
+        np.testing.assert_allclose(res.offsets[i, :k], a.polytope.offsets, atol=TOL * scale)
+        assert np.all(np.isnan(res.normals[i, k:])) and np.all(np.isnan(res.offsets[i, k:]))
+        np.testing.assert_allclose(res.ellipsoid_radii[i], a.ellipsoid.radii, atol=TOL * scale)
+        np.testing.assert_allclose(res.ellipsoid_axes[i], a.ellipsoid.axes, atol=TOL)
+        if direction is not None:
+            if a.directional.max is None:
+                assert np.isnan(res.directional[i])
+            else:
+                assert res.directional[i] == pytest.approx(a.directional.max, abs=TOL * scale)
+
+
+@pytest.mark.parametrize("speed", [0.0, 1.0, 6.0])
+def test_planar_batch_equals_single(speed):
+    arm = chiacchio3()
+    Q, QD = _states(arm, 120, speed, seed=11)
+    res = analyze_batch(arm, Q, QD, direction=[-1.0, 0.0], chunk_size=50)
+    _assert_matches_single(arm, res, Q, QD, [-1.0, 0.0])
+    if speed == 6.0:  # the case this guards: origin outside, distances from edge segments
+        assert np.sum(res.margin < 0) > 10
+        assert np.any(np.isnan(res.directional))
+
+
+@pytest.mark.parametrize("speed", [0.0, 1.5, 9.0])
+def test_panda_batch_equals_single(panda, speed):
+    Q, QD = _states(panda, 60, speed, seed=5)
+    res = analyze_batch(panda, Q, QD, direction=[0.0, 0.0, 1.0], chunk_size=25)
+    _assert_matches_single(panda, res, Q, QD, [0.0, 0.0, 1.0])
+    assert res.normals.shape == (60, 42, 3)  # n (n - 1) facets for 7 generators in 3-D
+    if speed == 9.0:  # outside states: distance to facet parallelograms
+        assert np.sum(res.margin < 0) >= 2
+
+
+def test_panda_outside_distance_matches_lsq(panda):
+    """Guards the closed-form distance to the facet parallelograms in 3-D."""
+    Q, QD = _states(panda, 400, 12.0, seed=8)
+    res = analyze_batch(panda, Q, QD)
+    out = np.flatnonzero(res.margin < 0)[:15]
+    assert out.size >= 10
+    for i in out:
+        assert res.margin[i] == pytest.approx(analyze(panda, Q[i], QD[i]).margin, abs=1e-9)
+
+
+def test_degenerate_states_fall_back_and_pack():
+    """Stretched-out planar arm: J M^-1 L has rank 1, so the polytope is flat."""
+    arm = chiacchio3()
+    Q = np.array([[0.3, 0.0, 0.0], [1.0, -0.5, 0.2], [0.0, 0.0, 0.0]])
+    QD = np.zeros_like(Q)
+    res = analyze_batch(arm, Q, QD, direction=[0.0, 1.0])
+    assert res.generic.tolist() == [False, True, False]
+    assert res.rank.tolist() == [1, 2, 1]
+    assert res.facet_count.tolist() == [4, 6, 4]  # 2 along the segment + an equality pair
+    assert np.all(res.margin[[0, 2]] <= 0)
+    _assert_matches_single(arm, res, Q, QD, [0.0, 1.0])
+
+
+def test_parallel_generators_merge():
+    """Two joints with the same effect: fewer facets than 2n, NaN padding after."""
+    arm = planar_chain([1.0, 1e-9, 1.0], [1.0, 1.0, 1.0], tau_limits=[10, 10, 10])
+    Q, QD = _states(arm, 5, 0.5, seed=3)
+    res = analyze_batch(arm, Q, QD)
+    _assert_matches_single(arm, res, Q, QD, None)
+
+
+def test_chunking_does_not_change_results(panda):
+    Q, QD = _states(panda, 37, 2.0, seed=1)
+    whole = analyze_batch(panda, Q, QD, chunk_size=1000)
+    parts = analyze_batch(panda, Q, QD, chunk_size=7)
+    for name in ("x_vel", "margin", "offsets", "ellipsoid_radii"):
+        np.testing.assert_array_equal(getattr(whole, name), getattr(parts, name))
+    starts = [start for start, part in iter_analyze_batch(panda, Q, QD, chunk_size=10)]
+    assert starts == [0, 10, 20, 30]
+
+
+def test_progress_and_facets_flag():
+    arm = chiacchio3()
+    Q, QD = _states(arm, 25, 1.0, seed=2)
+    seen = []
+    res = analyze_batch(arm, Q, QD, chunk_size=10, facets=False, progress=seen.append)
+    assert seen == [10, 10, 5]
+    assert res.normals is None and res.offsets is None and len(res) == 25
+    assert set(res.columns()) >= {"q1", "qd3", "x_vel_x", "radius", "margin", "x_vel_norm"}
+
+
+def test_empty_and_default_velocity():
+    arm = chiacchio3()
+    assert len(analyze_batch(arm, np.zeros((0, 3)))) == 0
+    res = analyze_batch(arm, [[0.2, 0.4, -0.3]])
+    np.testing.assert_allclose(res.x_vel, 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"Q": np.zeros((4, 2))}, "Q must have shape"),
+        ({"Q": np.zeros((4, 3)), "QD": np.zeros((3, 3))}, "QD must have the shape"),
+        ({"Q": np.full((2, 3), np.nan)}, "Q must contain only finite"),
+        ({"Q": np.zeros((2, 3)), "chunk_size": 0}, "chunk_size"),
+        ({"Q": np.zeros((2, 3)), "direction": [0.0, 0.0]}, "direction must be a non-zero"),
+    ],
+)
+def test_bad_input_names_the_argument(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        analyze_batch(chiacchio3(), **kwargs)
+
+
+# ----------------------------------------------------------- loop-free zonotopes
+def _random_generators(rng, m, k, case):
+    G = rng.normal(size=(m, k)) * rng.uniform(0.1, 100.0)
+    if case == "parallel" and k >= 2:
+        G[:, 1] = -2.0 * G[:, 0]
+    if case == "coplanar" and k >= 3 and m == 3:
+        G[:, 2] = G[:, 0] - 0.3 * G[:, 1]
+    if case == "zero" and k >= 2:
+        G[:, -1] = 0.0
+    return G
+
+
+@pytest.mark.parametrize("m", [2, 3])
+@pytest.mark.parametrize("case", ["generic", "parallel", "coplanar", "zero"])
+def test_generic_path_equals_looping_path(m, case):
+    """zonotope() takes the loop-free path where it can; it must agree with the loops."""
+    rng = np.random.default_rng(hash((m, case)) % 2**32)
+    used_fast = 0
+    for _ in range(40):
+        k = int(rng.integers(m, 8))
+        G = _random_generators(rng, m, k, case)
+        tol = zmod.RANK_RTOL * zmod._scale(G)
+        if np.linalg.matrix_rank(G) < m:
+            continue
+        if m == 2:
+            fast, slow = zmod._polygon_generic(G, tol), zmod._polygon(G, tol)
+        else:
+            fast, slow = zmod._zonohedron_generic(G, tol), zmod._zonohedron(G, tol)
+        if fast is None:
+            continue
+        used_fast += 1
+        for a, b in zip(fast[:3], slow[:3]):
+            np.testing.assert_allclose(a, b, atol=1e-12 * zmod._scale(G), rtol=0)
+        if m == 3:
+            assert [f.tolist() for f in fast[3]] == [f.tolist() for f in slow[3]]
+    if case == "generic":
+        assert used_fast >= 30
+    elif case in ("parallel", "zero"):
+        assert used_fast == 0  # these must go through the loops
+
+
+@pytest.mark.parametrize("m", [2, 3])
+def test_generic_facets_against_brute_force_hull(m):
+    rng = np.random.default_rng(40 + m)
+    G = rng.normal(size=(6, m, 5))
+    f = zmod.generic_facets(G, zmod.RANK_RTOL * np.linalg.norm(G, axis=1).max(axis=1))
+    assert f.ok.all()
+    for i in range(6):
+        verts, _, _ = brute_force_zonotope(G[i])
+        # every hull vertex satisfies every facet, and each facet is tight at some vertex
+        slack = f.offsets[i][None, :] - verts @ f.normals[i].T
+        assert slack.min() > -1e-9
+        np.testing.assert_allclose(slack.min(axis=0), 0.0, atol=1e-9)
