@@ -22,7 +22,7 @@ A polytope of ``k = n`` generators in generic position has ``2 n`` facets in
 returns them.  States that are *not* in generic position (a zero or two
 parallel generators, three coplanar ones in 3-D, or a rank-deficient
 ``J M^-1 L`` at a singularity) are rare; for them the single-state
-:func:`~dynmanip.zonotope.zonotope` is called, and they may have fewer facets
+:func:`~dynmanip.zonotope.zonotope` is called (facets only), and they may have fewer facets
 (parallel generators merge) or extra equality pairs (a flat polytope).  All
 states are packed into arrays of a fixed width
 ``F = dynmanip.zonotope.max_facet_count(m, n)``: row ``i`` holds
@@ -56,7 +56,7 @@ from numpy.typing import ArrayLike, NDArray
 from ._validation import check_direction, check_matrix, check_torque_limits
 from .capability import signed_margin
 from .dynamics import BatchTerms
-from .zonotope import RANK_RTOL, GenericFacets, generic_facets, max_facet_count, zonotope
+from .zonotope import RANK_RTOL, GenericFacets, _zonotope, generic_facets, max_facet_count
 
 __all__ = [
     "BatchAnalysis",
@@ -362,7 +362,7 @@ def analyze_terms_batch(
 
     # Degenerate states: the single-state code, packed.
     for i in np.flatnonzero(~generic):
-        z = zonotope(gens[i], center[i])
+        z = _zonotope(gens[i], center[i], with_vertices=False)
         k = z.normals.shape[0]
         normals[i] = np.nan
         offsets[i] = np.nan

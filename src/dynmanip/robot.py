@@ -451,6 +451,17 @@ class Robot:
             f"gravity={self.gravity:g})"
         )
 
+    def _thread_copy(self) -> Robot:
+        """The same robot with its own pinocchio Data, for use from another thread.
+
+        pinocchio's Data is scratch space that every call writes; threads that
+        share one Robot must each use a copy (the Model is shared, read-only).
+        """
+        clone = object.__new__(type(self))
+        clone.__dict__.update(self.__dict__)
+        clone._data = self._model.createData()
+        return clone
+
     def __reduce__(self):
         # pinocchio models do not pickle reliably; rebuild from the description.
         return (_rebuild, (self._description,))

@@ -147,6 +147,13 @@ def zonotope(generators: ArrayLike, center: ArrayLike | None = None) -> Zonotope
     if m not in (1, 2, 3):
         raise ValueError(f"generators must have 1, 2 or 3 rows (task dimension), got {m}")
     c = np.zeros(m) if center is None else check_vector("center", center, m)
+    return _zonotope(G, c, with_vertices=True)
+
+
+def _zonotope(G: NDArray[np.float64], c: NDArray[np.float64], *, with_vertices: bool) -> Zonotope:
+    """:func:`zonotope` on validated input; without vertices (an empty (0, m)
+    array, no faces) when only the facets are wanted, as in dynmanip.batch."""
+    m = G.shape[0]
     scale = _scale(G)
     tol = RANK_RTOL * scale
     if scale == 0.0:
@@ -162,8 +169,8 @@ def zonotope(generators: ArrayLike, center: ArrayLike | None = None) -> Zonotope
             basis, complement = U[:, :rank], U[:, rank:]
 
     local = basis.T @ G
-    verts_l, normals_l, offsets_l, faces = _full_rank(local, tol)
-    vertices = c + verts_l @ basis.T
+    verts_l, normals_l, offsets_l, faces = _full_rank(local, tol, with_vertices)
+    vertices = c + verts_l @ basis.T if with_vertices else np.zeros((0, m))
     normals = normals_l @ basis.T
     offsets = offsets_l + normals @ c
     if complement.shape[1]:
@@ -182,8 +189,12 @@ def zonotope(generators: ArrayLike, center: ArrayLike | None = None) -> Zonotope
     )
 
 
-def _full_rank(G: NDArray[np.float64], tol: float):
-    """Vertices, normals, offsets (about the origin) and faces of a full-rank zonotope."""
+def _full_rank(G: NDArray[np.float64], tol: float, with_vertices: bool = True):
+    """Vertices, normals, offsets (about the origin) and faces of a full-rank zonotope.
+
+    Without vertices, the 3-D case skips the facet polygons (vertices and
+    faces come back empty); 1-D and 2-D cost nothing extra and are returned whole.
+    """
     r = G.shape[0]
     if r == 0:
         return np.zeros((1, 0)), np.zeros((0, 0)), np.zeros(0), []
@@ -194,6 +205,8 @@ def _full_rank(G: NDArray[np.float64], tol: float):
         fast = _polygon_generic(G, tol)
         verts, normals, offsets = fast if fast is not None else _polygon(G, tol)
         return verts, normals, offsets, []
+    if not with_vertices:
+        return _zonohedron(G, tol, with_vertices=False)
     fast = _zonohedron_generic(G, tol)
     return fast if fast is not None else _zonohedron(G, tol)
 
@@ -245,22 +258,36 @@ def _polygon(G: NDArray[np.float64], tol: float):
     return verts, normals, offsets
 
 
-def _zonohedron(G: NDArray[np.float64], tol: float):
+def _zonohedron(G: NDArray[np.float64], tol: float, *, with_vertices: bool = True):
     """Vertices, facets and facet polygons of a full-rank 3-D zonotope."""
     H = _merge_parallel(G, tol)
     units = H / np.linalg.norm(H, axis=0)
     p = H.shape[1]
-    plane_normals: list[NDArray[np.float64]] = []
-    for i in range(p):
-        for j in range(i + 1, p):
-            nrm = np.cross(units[:, i], units[:, j])
-            nrm /= np.linalg.norm(nrm)  # distinct directions, so never zero
-            if not any(np.linalg.norm(np.cross(nrm, other)) < ANGLE_TOL for other in plane_normals):
-                plane_normals.append(nrm)
+    # Planes of all generator pairs (in pair order), then the first of each
+    # group of parallel ones -- a greedy pass over the precomputed "parallel" table.
+    ii, jj = _pairs(p)
+    pair_normals = np.cross(units[:, ii].T, units[:, jj].T)
+    pair_normals /= np.linalg.norm(pair_normals, axis=1)[:, None]  # distinct, so never zero
+    parallel = (
+        np.linalg.norm(np.cross(pair_normals[:, None, :], pair_normals[None, :, :]), axis=2)
+        < ANGLE_TOL
+    ).tolist()
+    kept: list[int] = []
+    for a in range(ii.size):
+        if not any(parallel[a][b] for b in kept):
+            kept.append(a)
+    plane_normals = list(pair_normals[kept])
 
     normals: list[NDArray[np.float64]] = []
     offsets: list[float] = []
     face_points: list[NDArray[np.float64]] = []
+    if not with_vertices:
+        nrm = np.array(plane_normals)
+        proj = nrm @ H
+        in_plane = np.abs(proj) <= ANGLE_TOL * np.linalg.norm(H, axis=0)
+        off = np.where(in_plane, 0.0, np.abs(proj)).sum(axis=1)
+        normals_pm = np.stack([nrm, -nrm], axis=1).reshape(-1, 3)
+        return np.zeros((0, 3)), normals_pm, np.repeat(off, 2), []
     for nrm in plane_normals:
         proj = nrm @ H
         in_plane = np.abs(proj) <= ANGLE_TOL * np.linalg.norm(H, axis=0)
@@ -277,9 +304,12 @@ def _zonohedron(G: NDArray[np.float64], tol: float):
             pts = shift + poly3 if sign > 0 else -shift - poly3[::-1]
             face_points.append(pts)
 
+    merge_tol = max(tol, 1e-12) * 10
+    merged = _merge_points(face_points, merge_tol)
+    if merged is not None:
+        return merged[0], np.array(normals), np.array(offsets), merged[1]
     vertices: list[NDArray[np.float64]] = []
     faces: list[NDArray[np.int64]] = []
-    merge_tol = max(tol, 1e-12) * 10
     for pts in face_points:
         idx = []
         for pt in pts:
@@ -292,6 +322,30 @@ def _zonohedron(G: NDArray[np.float64], tol: float):
                 idx.append(len(vertices) - 1)
         faces.append(np.array(idx, dtype=np.int64))
     return np.array(vertices), np.array(normals), np.array(offsets), faces
+
+
+def _merge_points(face_points: list[NDArray[np.float64]], merge_tol: float):
+    """Merge the facets' corner points into vertices without a Python loop per point.
+
+    The loop in :func:`_zonohedron` gives each point the first earlier vertex
+    within ``merge_tol`` (max-norm), else makes it a new vertex.  With ``f(i)``
+    the first point close to point i, that loop's answer is "point i belongs
+    to vertex f(i)" whenever ``f(f(i)) == f(i)`` for every i (each first
+    neighbour is itself a vertex) -- checked here; None when it fails, and the
+    caller runs the loop.
+    """
+    pts = np.concatenate(face_points)
+    close = np.abs(pts[:, None, :] - pts[None, :, :]).max(axis=2) <= merge_tol
+    first = np.argmax(close, axis=1)
+    if not np.array_equal(first[first], first):
+        return None
+    reps = np.flatnonzero(first == np.arange(first.size))
+    number = np.empty(first.size, dtype=np.int64)
+    number[reps] = np.arange(reps.size)
+    owner = number[first]
+    bounds = np.cumsum([0] + [len(f) for f in face_points])
+    faces = [owner[a:b].copy() for a, b in zip(bounds[:-1], bounds[1:])]
+    return pts[reps], faces
 
 
 # ---------------------------------------------------------------------------

@@ -1,0 +1,460 @@
+"""Workspace sweeps: how velocity eats into r* over a grid or a sample of joint positions.
+
+A sweep evaluates the acceleration radius r* at many joint positions ``q``
+(a grid over the joint limits, or a seeded uniform sample within them), each
+twice: at rest (``qd = 0``) and moving at the joint speed ``|qd| = speed``
+along a given joint-space direction (or one sampled per state).  It returns
+reduced statistics only -- histograms of r* with and without velocity, their
+minima, means, the number of states where zero acceleration lies outside the
+polytope and the ``worst`` states -- never the raw per-state arrays, so that
+it scales to any number of states.
+
+The minimum of r* over the sampled range is the *global acceleration
+radius* of Graettinger & Krogh (1988, the paper's reference [6]): the
+largest acceleration the end-effector can reach in every direction from
+every state of the operating range.  (The paper plots r* per state instead,
+its footnote 1.)  A grid or a sample only bounds it from above.
+
+Work is split into chunks of ``chunk_size`` states and chunks into blocks;
+chunk ``c`` is generated from ``(seed, c)`` alone, so a block can be computed
+anywhere.  :func:`sweep` runs the blocks in this process, or on a Dask
+``distributed.Client`` (``client=``): the robot is scattered once to every
+worker, each task gets a block number and returns one :class:`SweepStats`,
+and the client merges them in block order -- the same merges in the same
+order as in-process, hence the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validation import check_direction
+from .batch import DEFAULT_CHUNK_SIZE, analyze_batch
+
+__all__ = ["SweepSpec", "SweepStats", "SweepResult", "sweep", "sweep_spec", "run_block"]
+
+DEFAULT_BINS = 40
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """Which states a sweep visits; small and picklable, sent to every task.
+
+    Attributes
+    ----------
+    n : int
+        Number of joints.
+    q_low, q_high : tuple of float
+        Range of each joint (the joint limits, or +-pi where there are none).
+    grid : int or None
+        Points per joint of a grid (``grid ** n`` states), or None to sample.
+    samples : int
+        Number of uniform samples (when ``grid`` is None).
+    seed : int
+        Seed of the samples and of the sampled directions.
+    speed : float
+        Joint-speed magnitude ``|qd|`` in rad/s.
+    direction : tuple of float or None
+        Unit joint-space direction of ``qd``; None samples one per state.
+    chunk_size : int
+        States per chunk.
+    chunks_per_block : int
+        Chunks per block (the unit of work of one task).
+    """
+
+    n: int
+    q_low: tuple[float, ...]
+    q_high: tuple[float, ...]
+    grid: int | None
+    samples: int
+    seed: int
+    speed: float
+    direction: tuple[float, ...] | None
+    chunk_size: int = DEFAULT_CHUNK_SIZE
+    chunks_per_block: int = 8
+
+    @property
+    def count(self) -> int:
+        """Number of states."""
+        return self.grid**self.n if self.grid is not None else self.samples
+
+    @property
+    def n_chunks(self) -> int:
+        return math.ceil(self.count / self.chunk_size)
+
+    @property
+    def n_blocks(self) -> int:
+        return math.ceil(self.n_chunks / self.chunks_per_block)
+
+    def chunk(self, index: int) -> tuple[NDArray[np.int64], NDArray, NDArray]:
+        """State indices, ``Q`` and ``QD`` of chunk ``index``, generated from (seed, index)."""
+        start = index * self.chunk_size
+        stop = min(start + self.chunk_size, self.count)
+        ids = np.arange(start, stop, dtype=np.int64)
+        lo, hi = np.array(self.q_low), np.array(self.q_high)
+        rng = np.random.default_rng([self.seed, index])
+        if self.grid is not None:
+            digits = np.array(np.unravel_index(ids, (self.grid,) * self.n)).T
+            frac = digits / (self.grid - 1) if self.grid > 1 else np.full(digits.shape, 0.5)
+            Q = lo + frac * (hi - lo)
+        else:
+            Q = rng.uniform(lo, hi, (ids.size, self.n))
+        if self.direction is not None:
+            D = np.broadcast_to(np.array(self.direction), Q.shape)
+        else:
+            D = rng.normal(size=Q.shape)
+            D /= np.linalg.norm(D, axis=1)[:, None]
+        return ids, Q, self.speed * D
+
+
+@dataclass
+class SweepStats:
+    """Reduced statistics of a set of states; merge with :meth:`merge`.
+
+    ``*_moving`` refers to r* at the sweep's joint speed, ``*_static`` to r*
+    at rest.  Histograms use the shared ``edges``; values beyond the last
+    edge are counted in ``above_*`` (and not in the histogram).
+
+    Attributes
+    ----------
+    count : int
+    edges : (B + 1,) ndarray
+    hist_moving, hist_static : (B,) int ndarray
+    above_moving, above_static : int
+    sum_moving, sum_static : float
+        Sums of r* (for the means).
+    min_moving, min_static : float
+        Smallest r* seen (inf when empty).
+    zero_moving, zero_static : int
+        States with r* = 0 (zero acceleration on or outside the polytope).
+    worst_index : (k,) int ndarray
+        State numbers of the k states with the smallest moving r*, ascending
+        (ties by state number).
+    worst_moving, worst_static : (k,) ndarray
+    worst_q, worst_qd : (k, n) ndarray
+    """
+
+    count: int
+    edges: NDArray[np.float64]
+    hist_moving: NDArray[np.int64]
+    hist_static: NDArray[np.int64]
+    above_moving: int = 0
+    above_static: int = 0
+    sum_moving: float = 0.0
+    sum_static: float = 0.0
+    min_moving: float = math.inf
+    min_static: float = math.inf
+    zero_moving: int = 0
+    zero_static: int = 0
+    worst_index: NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, np.int64))
+    worst_moving: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    worst_static: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    worst_q: NDArray[np.float64] | None = None
+    worst_qd: NDArray[np.float64] | None = None
+
+    @classmethod
+    def empty(cls, edges: NDArray[np.float64], n: int) -> SweepStats:
+        B = edges.size - 1
+        return cls(
+            0,
+            edges,
+            np.zeros(B, np.int64),
+            np.zeros(B, np.int64),
+            worst_q=np.zeros((0, n)),
+            worst_qd=np.zeros((0, n)),
+        )
+
+    @classmethod
+    def of_states(cls, ids, Q, QD, moving, static, edges, worst: int) -> SweepStats:
+        top = np.lexsort((ids, moving))[:worst]
+        return cls(
+            count=int(ids.size),
+            edges=edges,
+            hist_moving=np.histogram(moving, edges)[0],
+            hist_static=np.histogram(static, edges)[0],
+            above_moving=int(np.sum(moving > edges[-1])),
+            above_static=int(np.sum(static > edges[-1])),
+            sum_moving=float(np.sum(moving)),
+            sum_static=float(np.sum(static)),
+            min_moving=float(moving.min(initial=math.inf)),
+            min_static=float(static.min(initial=math.inf)),
+            zero_moving=int(np.sum(moving <= 0)),
+            zero_static=int(np.sum(static <= 0)),
+            worst_index=ids[top],
+            worst_moving=moving[top],
+            worst_static=static[top],
+            worst_q=Q[top],
+            worst_qd=QD[top],
+        )
+
+    def merge(self, other: SweepStats, worst: int) -> SweepStats:
+        """The statistics of both sets of states (keeping the ``worst`` smallest)."""
+        idx = np.concatenate([self.worst_index, other.worst_index])
+        mov = np.concatenate([self.worst_moving, other.worst_moving])
+        top = np.lexsort((idx, mov))[:worst]
+        return SweepStats(
+            count=self.count + other.count,
+            edges=self.edges,
+            hist_moving=self.hist_moving + other.hist_moving,
+            hist_static=self.hist_static + other.hist_static,
+            above_moving=self.above_moving + other.above_moving,
+            above_static=self.above_static + other.above_static,
+            sum_moving=self.sum_moving + other.sum_moving,
+            sum_static=self.sum_static + other.sum_static,
+            min_moving=min(self.min_moving, other.min_moving),
+            min_static=min(self.min_static, other.min_static),
+            zero_moving=self.zero_moving + other.zero_moving,
+            zero_static=self.zero_static + other.zero_static,
+            worst_index=idx[top],
+            worst_moving=mov[top],
+            worst_static=np.concatenate([self.worst_static, other.worst_static])[top],
+            worst_q=np.concatenate([self.worst_q, other.worst_q])[top],
+            worst_qd=np.concatenate([self.worst_qd, other.worst_qd])[top],
+        )
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What :func:`sweep` found.
+
+    Attributes
+    ----------
+    robot : str
+    spec : SweepSpec
+    stats : SweepStats
+    global_radius : float
+        Graettinger & Krogh's global acceleration radius over the sampled
+        range at the sweep's joint speed: ``min r*`` (m/s^2).
+    global_radius_static : float
+        The same at rest.
+    mean_radius, mean_radius_static : float
+    scheduler : str
+        ``"in-process"`` or the Dask scheduler address.
+    """
+
+    robot: str
+    spec: SweepSpec
+    stats: SweepStats
+    global_radius: float
+    global_radius_static: float
+    mean_radius: float
+    mean_radius_static: float
+    scheduler: str
+
+    def to_dict(self) -> dict:
+        s, st = self.spec, self.stats
+        return {
+            "robot": self.robot,
+            "states": s.count,
+            "mode": "grid" if s.grid is not None else "samples",
+            "grid": s.grid,
+            "samples": None if s.grid is not None else s.samples,
+            "seed": s.seed,
+            "speed": s.speed,
+            "direction": None if s.direction is None else list(s.direction),
+            "direction_mode": "given" if s.direction is not None else "sampled per state",
+            "q_low": list(s.q_low),
+            "q_high": list(s.q_high),
+            "chunk_size": s.chunk_size,
+            "scheduler": self.scheduler,
+            "global_radius": self.global_radius,
+            "global_radius_static": self.global_radius_static,
+            "mean_radius": self.mean_radius,
+            "mean_radius_static": self.mean_radius_static,
+            "states_with_zero_radius": st.zero_moving,
+            "states_with_zero_radius_static": st.zero_static,
+            "above_histogram": st.above_moving,
+            "above_histogram_static": st.above_static,
+        }
+
+
+def sweep_spec(
+    robot,
+    *,
+    grid: int | None = None,
+    samples: int | None = None,
+    seed: int = 0,
+    speed: float = 1.0,
+    direction: ArrayLike | None = None,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    chunks_per_block: int = 8,
+) -> SweepSpec:
+    """Validate the sweep options and describe the states (see :func:`sweep`)."""
+    if (grid is None) == (samples is None):
+        raise ValueError("give exactly one of grid= (points per joint) or samples=")
+    if grid is not None and (isinstance(grid, bool) or int(grid) != grid or grid < 1):
+        raise ValueError(f"grid must be a positive integer, got {grid!r}")
+    bad_samples = isinstance(samples, bool) or int(samples or 0) != samples or samples < 1
+    if samples is not None and bad_samples:
+        raise ValueError(f"samples must be a positive integer, got {samples!r}")
+    if grid is not None and int(grid) ** robot.n > 10**12:
+        raise ValueError(f"grid={grid} gives {int(grid) ** robot.n:.3g} states; use samples=")
+    speed = float(speed)
+    if not math.isfinite(speed) or speed < 0:
+        raise ValueError(f"speed must be a finite non-negative number in rad/s, got {speed!r}")
+    if int(seed) != seed or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    if chunk_size < 1 or chunks_per_block < 1:
+        raise ValueError("chunk_size and chunks_per_block must be positive")
+    d = None if direction is None else tuple(check_direction("direction", direction, robot.n))
+    lo = np.where(np.isfinite(robot.q_min), robot.q_min, -np.pi)
+    hi = np.where(np.isfinite(robot.q_max), robot.q_max, np.pi)
+    return SweepSpec(
+        n=robot.n,
+        q_low=tuple(float(v) for v in lo),
+        q_high=tuple(float(v) for v in hi),
+        grid=None if grid is None else int(grid),
+        samples=0 if samples is None else int(samples),
+        seed=int(seed),
+        speed=speed,
+        direction=d,
+        chunk_size=int(chunk_size),
+        chunks_per_block=int(chunks_per_block),
+    )
+
+
+def _radii(robot, Q, QD, chunk_size):
+    moving = analyze_batch(robot, Q, QD, chunk_size=chunk_size, facets=False).radius
+    static = analyze_batch(robot, Q, None, chunk_size=chunk_size, facets=False).radius
+    return moving, static
+
+
+_LOCAL = threading.local()
+
+
+def _robot_for_this_thread(robot):
+    # One pinocchio Data per (robot, thread): threaded Dask workers share the
+    # scattered Robot, and pinocchio writes its scratch space on every call.
+    cache = _LOCAL.__dict__.setdefault("robots", {})
+    key = id(robot)
+    if key not in cache or cache[key][0] is not robot:
+        cache[key] = (robot, robot._thread_copy())
+    return cache[key][1]
+
+
+def run_block(robot, spec: SweepSpec, block: int, edges, worst: int) -> SweepStats:
+    """Statistics of block ``block`` of the sweep: its chunks, generated and merged in order."""
+    robot = _robot_for_this_thread(robot)
+    stats = SweepStats.empty(np.asarray(edges), spec.n)
+    first = block * spec.chunks_per_block
+    for c in range(first, min(first + spec.chunks_per_block, spec.n_chunks)):
+        ids, Q, QD = spec.chunk(c)
+        moving, static = _radii(robot, Q, QD, spec.chunk_size)
+        part = SweepStats.of_states(ids, Q, QD, moving, static, stats.edges, worst)
+        stats = stats.merge(part, worst)
+    return stats
+
+
+def _edges(robot, spec: SweepSpec, bins: int, r_max: float | None) -> NDArray[np.float64]:
+    if r_max is None:  # from the first chunk: deterministic, the same for every executor
+        _, Q, QD = spec.chunk(0)
+        moving, static = _radii(robot, Q, QD, spec.chunk_size)
+        top = float(max(moving.max(), static.max()))
+        r_max = 1.25 * top if top > 0 else 1.0
+    if not (math.isfinite(r_max) and r_max > 0):
+        raise ValueError(f"r_max must be a positive number, got {r_max!r}")
+    return np.linspace(0.0, float(r_max), int(bins) + 1)
+
+
+def sweep(
+    robot,
+    *,
+    grid: int | None = None,
+    samples: int | None = None,
+    seed: int = 0,
+    speed: float = 1.0,
+    direction: ArrayLike | None = None,
+    bins: int = DEFAULT_BINS,
+    r_max: float | None = None,
+    worst: int = 10,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    chunks_per_block: int = 8,
+    client=None,
+    progress: Callable[[int], object] | None = None,
+) -> SweepResult:
+    """Distribution of r* with and without velocity over a grid or sample of joint positions.
+
+    Parameters
+    ----------
+    robot : Robot
+    grid : int, optional
+        Points per joint of a grid over the joint ranges (``grid ** n`` states).
+    samples : int, optional
+        Number of uniform samples within the joint ranges (give grid or samples).
+    seed : int, default 0
+        Seed of the samples and sampled directions; recorded in the result.
+    speed : float, default 1.0
+        Joint-speed magnitude ``|qd|`` in rad/s.
+    direction : (n,) array_like, optional
+        Joint-space direction of ``qd`` (normalized); by default one uniformly
+        random direction per state.
+    bins : int, default 40
+        Histogram bins over ``[0, r_max]``.
+    r_max : float, optional
+        Upper histogram edge in m/s^2; by default 1.25 times the largest r*
+        of the first chunk.
+    worst : int, default 10
+        Number of worst states (smallest r* with velocity) to keep.
+    chunk_size, chunks_per_block : int
+        States per chunk and chunks per block (one task).
+    client : distributed.Client, optional
+        Run the blocks on this Dask cluster instead of in this process.
+    progress : callable, optional
+        Called with the number of states finished after each block.
+
+    Returns
+    -------
+    SweepResult
+    """
+    spec = sweep_spec(
+        robot,
+        grid=grid,
+        samples=samples,
+        seed=seed,
+        speed=speed,
+        direction=direction,
+        chunk_size=chunk_size,
+        chunks_per_block=chunks_per_block,
+    )
+    if int(bins) != bins or bins < 1:
+        raise ValueError(f"bins must be a positive integer, got {bins!r}")
+    if int(worst) != worst or worst < 0:
+        raise ValueError(f"worst must be a non-negative integer, got {worst!r}")
+    edges = _edges(robot, spec, int(bins), r_max)
+    total = SweepStats.empty(edges, spec.n)
+    block_states = spec.chunk_size * spec.chunks_per_block
+    if client is None:
+        scheduler = "in-process"
+        for b in range(spec.n_blocks):
+            total = total.merge(run_block(robot, spec, b, edges, worst), worst)
+            if progress is not None:
+                progress(min(block_states, spec.count - b * block_states))
+    else:
+        scheduler = str(client.scheduler.address)
+        remote_robot = client.scatter(robot, broadcast=True, hash=False)
+        futures = [
+            client.submit(run_block, remote_robot, spec, b, edges, worst, pure=False)
+            for b in range(spec.n_blocks)
+        ]
+        for b in range(len(futures)):  # merged in block order: same as in-process
+            fut, futures[b] = futures[b], None
+            total = total.merge(fut.result(), worst)
+            if progress is not None:
+                progress(min(block_states, spec.count - b * block_states))
+    n = max(total.count, 1)
+    return SweepResult(
+        robot=robot.name,
+        spec=spec,
+        stats=total,
+        global_radius=total.min_moving,
+        global_radius_static=total.min_static,
+        mean_radius=total.sum_moving / n,
+        mean_radius_static=total.sum_static / n,
+        scheduler=scheduler,
+    )
