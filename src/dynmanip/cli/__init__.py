@@ -21,6 +21,8 @@ _SUBCOMMANDS = (
     "analyze",
     "reproduce",
     "robots",
+    "sweep",
+    "trajectory",
 )
 
 _NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d|pi)", re.IGNORECASE)

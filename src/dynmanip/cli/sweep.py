@@ -1,0 +1,189 @@
+"""``dynmanip sweep``: r* with and without velocity over a grid or a sample of joint positions."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ._common import CLIError, add_robot_arguments, robot_from_args, vector_arg
+
+
+def register(sub) -> None:
+    parser = sub.add_parser(
+        "sweep",
+        help="distribution of r* with and without velocity over the workspace",
+        description=(
+            "Evaluate the acceleration radius r* over a grid (--grid K: K points per joint "
+            "over the joint limits) or a seeded uniform sample (--samples N --seed S) of joint "
+            "positions, at rest and moving at joint speed --speed along --direction (default: "
+            "a random direction per state). Writes a histogram (PNG/SVG + CSV), the worst "
+            "states (CSV) and summary.json with the global acceleration radius (min r*). "
+            "Runs in this process, or on Dask with --workers N or --scheduler ADDRESS."
+        ),
+    )
+    add_robot_arguments(parser)
+    mode = parser.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--grid", type=int, default=None, metavar="K", help="points per joint")
+    mode.add_argument("--samples", type=int, default=None, metavar="N", help="uniform samples")
+    parser.add_argument("--seed", type=int, default=0, help="seed of samples/directions (0)")
+    parser.add_argument("--speed", type=float, default=1.0, help="joint speed |qd| rad/s (1.0)")
+    parser.add_argument(
+        "--direction",
+        type=vector_arg("--direction"),
+        default=None,
+        help="joint-space direction of qd, n entries (default: random per state)",
+    )
+    parser.add_argument("--bins", type=int, default=40, help="histogram bins (40)")
+    parser.add_argument(
+        "--r-max", type=float, default=None, help="upper histogram edge m/s^2 (default: auto)"
+    )
+    parser.add_argument("--worst", type=int, default=10, help="worst states to list (10)")
+    parser.add_argument("--chunk-size", type=int, default=4096, help="states per chunk (4096)")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="start a local Dask cluster")
+    where.add_argument("--scheduler", default=None, help="address of a Dask scheduler")
+    parser.add_argument("--out", required=True, type=Path, help="output directory")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run)
+
+
+def _dask_client(args):
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise CLIError("--workers/--scheduler need Dask: pip install 'dynmanip[dask]'") from None
+    if args.scheduler is not None:
+        try:
+            return Client(args.scheduler, timeout="10s"), None
+        except OSError as exc:
+            raise CLIError(f"cannot reach the Dask scheduler {args.scheduler}: {exc}") from None
+    if args.workers < 1:
+        raise CLIError(f"--workers must be at least 1, got {args.workers}")
+    cluster = LocalCluster(
+        n_workers=args.workers, threads_per_worker=1, dashboard_address=None, processes=True
+    )
+    return Client(cluster), cluster
+
+
+def run(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from ..report import write_csv, write_json
+    from ..sweep import sweep
+
+    robot = robot_from_args(args)
+    if args.direction is not None and args.direction.size != robot.n:
+        raise CLIError(
+            f"--direction must have {robot.n} entries (joint space of {robot.name}), "
+            f"got {args.direction.size}"
+        )
+    args.out.mkdir(parents=True, exist_ok=True)
+    client = cluster = None
+    if args.workers is not None or args.scheduler is not None:
+        client, cluster = _dask_client(args)
+    try:
+        count = args.grid**robot.n if args.grid is not None else args.samples
+        bar = tqdm(
+            total=count if isinstance(count, int) and count > 0 else None,
+            unit="state",
+            disable=args.no_progress,
+            file=sys.stderr,
+        )
+        with bar:
+            result = sweep(
+                robot,
+                grid=args.grid,
+                samples=args.samples,
+                seed=args.seed,
+                speed=args.speed,
+                direction=args.direction,
+                bins=args.bins,
+                r_max=args.r_max,
+                worst=args.worst,
+                chunk_size=args.chunk_size,
+                client=client,
+                progress=bar.update,
+            )
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+
+    st = result.stats
+    edges = st.edges
+    write_csv(
+        args.out / "radius_histogram.csv",
+        {
+            "bin_low": edges[:-1],
+            "bin_high": edges[1:],
+            "count_moving": st.hist_moving,
+            "count_static": st.hist_static,
+        },
+    )
+    worst_cols = {
+        "state": st.worst_index,
+        "radius_moving": st.worst_moving,
+        "radius_static": st.worst_static,
+    }
+    for j in range(robot.n):
+        worst_cols[f"q{j + 1}"] = st.worst_q[:, j]
+    for j in range(robot.n):
+        worst_cols[f"qd{j + 1}"] = st.worst_qd[:, j]
+    write_csv(args.out / "worst_states.csv", worst_cols)
+    summary = result.to_dict()
+    write_json(args.out / "summary.json", summary)
+    _histogram_figure(result, args.out / "radius_histogram")
+    mode = f"grid {args.grid}^{robot.n}" if args.grid is not None else f"{args.samples} samples"
+    print(f"robot: {robot.name}  states: {summary['states']} ({mode}, seed {args.seed})")
+    print(f"joint speed |qd| = {args.speed:g} rad/s, direction: {summary['direction_mode']}")
+    print(f"scheduler: {result.scheduler}")
+    print(
+        f"global acceleration radius (min r*): moving {result.global_radius:.4f} m/s^2, "
+        f"at rest {result.global_radius_static:.4f} m/s^2"
+    )
+    print(
+        f"mean r*: moving {result.mean_radius:.4f} m/s^2, at rest {result.mean_radius_static:.4f}"
+        f" m/s^2; r* = 0 at {st.zero_moving} moving / {st.zero_static} resting states"
+    )
+    print(f"wrote {args.out}/radius_histogram.png|svg|csv, worst_states.csv, summary.json")
+    return 0
+
+
+def _histogram_figure(result, stem: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..report import save_figure
+
+    st = result.stats
+    edges = st.edges
+    centers = 0.5 * (edges[:-1] + edges[1:])
+    width = np.diff(edges)
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.bar(centers, st.hist_static, width=width, color="0.7", label="at rest (qd = 0)")
+    ax.step(
+        edges,
+        np.append(st.hist_moving, st.hist_moving[-1:]),
+        where="post",
+        color="C3",
+        lw=1.8,
+        label=f"moving, |qd| = {result.spec.speed:g} rad/s",
+    )
+    ax.axvline(result.global_radius, color="C3", ls="--", lw=1)
+    ax.axvline(result.global_radius_static, color="0.4", ls="--", lw=1)
+    ax.set_xlabel("acceleration radius r* (m/s$^2$)")
+    ax.set_ylabel("states")
+    ax.set_title(
+        f"{result.robot}: r* over {result.spec.count} states "
+        f"(dashed: min, the global acceleration radius)",
+        fontsize=9,
+    )
+    ax.legend(fontsize=8)
+    ax.set_xlim(edges[0], edges[-1])
+    save_figure(fig, stem)
