@@ -63,7 +63,7 @@ def _dask_client(args):
     if args.workers < 1:
         raise CLIError(f"--workers must be at least 1, got {args.workers}")
     cluster = LocalCluster(
-        n_workers=args.workers, threads_per_worker=1, dashboard_address=None, processes=True
+        n_workers=args.workers, threads_per_worker=1, dashboard_address=":0", processes=True
     )
     return Client(cluster), cluster
 

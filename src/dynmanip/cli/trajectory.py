@@ -159,6 +159,7 @@ def run(args: argparse.Namespace) -> int:
     if args.direction is not None and args.direction.size != robot.m:
         raise CLIError(f"--direction must have {robot.m} entries, got {args.direction.size}")
     traj = read_trajectory_csv(args.input, robot.n)
+    instants = _instant_indices(traj.t, args.instants)
     N = traj.t.size
     with tqdm(total=N, unit="step", disable=args.no_progress or N < 2000, file=sys.stderr) as bar:
         res = analyze_batch(
@@ -173,7 +174,6 @@ def run(args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     cols = {"t": traj.t, **res.columns()}
     write_csv(args.out / "results.csv", cols)
-    instants = _instant_indices(traj.t, args.instants)
     _time_plot(traj, res, instants, args.out / "capability_vs_time")
     drawn = [_polytope_plot(robot, traj, i, args.out) for i in instants]
     source = "differentiated from q (np.gradient over t)" if traj.differentiated else "read"
