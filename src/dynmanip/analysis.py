@@ -2,21 +2,20 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_direction
+from ._validation import check_direction, check_torque_limits, check_vector
 from .capability import (
     AccelerationPolytope,
-    acceleration_polytope,
-    acceleration_radius,
+    _polytope_from_map,
     directional_capability,
     signed_margin,
 )
-from .dynamics import DynamicsTerms, dynamics_terms
-from .ellipsoid import Ellipsoid, dynamic_manipulability_ellipsoid, kinematic_ellipsoid
+from .dynamics import DynamicsTerms, dynamics_terms, torque_to_acceleration
+from .ellipsoid import Ellipsoid, _ellipsoid_from_svd, kinematic_ellipsoid
 
 __all__ = ["CapabilityAnalysis", "DirectionalCapability", "analyze", "analyze_terms"]
 
@@ -137,14 +136,28 @@ def analyze_terms(
     robot : str
         Name recorded in the result.
     """
-    x_vel, x_grav = terms.x_vel, terms.x_grav
+    # The same arithmetic as velocity_bias, gravity_bias, acceleration_polytope,
+    # dynamic_manipulability_ellipsoid and acceleration_radius, with J M^-1 solved
+    # once (not five times) and one SVD of J M^-1 L shared by the polytope's rank
+    # and both ellipsoids (which differ only in their centres).
+    JMinv = torque_to_acceleration(terms.J, terms.M)
+    m, n = JMinv.shape
+    lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
+    C = check_vector("C", terms.C, n)
+    G = check_vector("G", terms.G, n)
+    jdot_qdot = check_vector("jdot_qdot", terms.jdot_qdot, m)
+    x_vel = -JMinv @ C + jdot_qdot
+    x_grav = -JMinv @ G
     x_bias = x_vel + x_grav
-    limits = {"tau_min": tau_min, "tau_max": tau_max}
-    polytope = acceleration_polytope(terms.J, terms.M, x_bias=x_bias, **limits)
+    offset = JMinv @ (0.5 * (lo + hi))
+    svd = np.linalg.svd(JMinv * (0.5 * (hi - lo)))
+    polytope = _polytope_from_map(JMinv, lo, hi, x_bias, svd=svd)
+    ellipsoid = _ellipsoid_from_svd(svd, x_bias + offset)
     directional = None
     if direction is not None:
-        d = check_direction("direction", direction, terms.J.shape[0])
+        d = check_direction("direction", direction, m)
         directional = DirectionalCapability(d, directional_capability(polytope, d))
+    margin = signed_margin(polytope)
     return CapabilityAnalysis(
         robot=robot,
         terms=terms,
@@ -152,13 +165,11 @@ def analyze_terms(
         x_grav=x_grav,
         x_bias=x_bias,
         polytope=polytope,
-        ellipsoid=dynamic_manipulability_ellipsoid(terms.J, terms.M, x_bias=x_bias, **limits),
-        ellipsoid_gravity_only=dynamic_manipulability_ellipsoid(
-            terms.J, terms.M, x_bias=x_grav, **limits
-        ),
+        ellipsoid=ellipsoid,
+        ellipsoid_gravity_only=replace(ellipsoid, center=x_grav + offset),
         kinematic_ellipsoid=kinematic_ellipsoid(terms.J),
-        radius=acceleration_radius(polytope),
-        margin=signed_margin(polytope),
+        radius=max(0.0, margin),  # = acceleration_radius(polytope)
+        margin=margin,
         directional=directional,
     )
 

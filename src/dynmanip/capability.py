@@ -19,7 +19,7 @@ from scipy.optimize import lsq_linear
 
 from ._validation import check_direction, check_torque_limits, check_vector
 from .dynamics import torque_to_acceleration
-from .zonotope import Zonotope, zonotope
+from .zonotope import Zonotope, _zonotope
 
 __all__ = [
     "AccelerationPolytope",
@@ -84,7 +84,16 @@ def acceleration_polytope(
     m, n = JMinv.shape
     lo, hi = check_torque_limits(n, tau_limits, tau_min=tau_min, tau_max=tau_max)
     bias = np.zeros(m) if x_bias is None else check_vector("x_bias", x_bias, m)
-    z = zonotope(JMinv * (0.5 * (hi - lo)), bias + JMinv @ (0.5 * (lo + hi)))
+    return _polytope_from_map(JMinv, lo, hi, bias)
+
+
+def _polytope_from_map(JMinv, lo, hi, bias, svd=None) -> AccelerationPolytope:
+    """:func:`acceleration_polytope` from a validated ``J M^-1``, limits and bias.
+
+    ``svd`` may pass ``np.linalg.svd(JMinv * (hi - lo) / 2)`` when the caller
+    has it already (the ellipsoid uses the same matrix).
+    """
+    z = _zonotope(JMinv * (0.5 * (hi - lo)), bias + JMinv @ (0.5 * (lo + hi)), svd=svd)
     return AccelerationPolytope(**{f: getattr(z, f) for f in z.__dataclass_fields__})
 
 

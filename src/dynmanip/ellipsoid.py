@@ -99,7 +99,13 @@ def ellipsoid_from_map(A: ArrayLike, center: ArrayLike | None = None) -> Ellipso
     A = check_matrix("A", A)
     m = A.shape[0]
     c = np.zeros(m) if center is None else check_vector("center", center, m)
-    U, s, _ = np.linalg.svd(A)
+    return _ellipsoid_from_svd(np.linalg.svd(A), c)
+
+
+def _ellipsoid_from_svd(svd, c: NDArray[np.float64]) -> Ellipsoid:
+    """:func:`ellipsoid_from_map` from ``np.linalg.svd(A)`` and a validated centre."""
+    U, s, _ = svd
+    m = U.shape[0]
     radii = np.zeros(m)
     radii[: s.size] = s
     axes = U.T.copy()

@@ -147,12 +147,18 @@ def zonotope(generators: ArrayLike, center: ArrayLike | None = None) -> Zonotope
     if m not in (1, 2, 3):
         raise ValueError(f"generators must have 1, 2 or 3 rows (task dimension), got {m}")
     c = np.zeros(m) if center is None else check_vector("center", center, m)
-    return _zonotope(G, c, with_vertices=True)
+    return _zonotope(G, c)
 
 
-def _zonotope(G: NDArray[np.float64], c: NDArray[np.float64], *, with_vertices: bool) -> Zonotope:
-    """:func:`zonotope` on validated input; without vertices (an empty (0, m)
-    array, no faces) when only the facets are wanted, as in dynmanip.batch."""
+def _zonotope(
+    G: NDArray[np.float64], c: NDArray[np.float64], *, with_vertices: bool = True, svd=None
+) -> Zonotope:
+    """:func:`zonotope` on validated input.
+
+    Without vertices (an empty (0, m) array, no faces) when only the facets
+    are wanted, as in dynmanip.batch; ``svd`` may pass ``np.linalg.svd(G)``
+    when the caller has computed it already.
+    """
     m = G.shape[0]
     scale = _scale(G)
     tol = RANK_RTOL * scale
@@ -161,7 +167,7 @@ def _zonotope(G: NDArray[np.float64], c: NDArray[np.float64], *, with_vertices: 
         basis = np.zeros((m, 0))
         complement = np.eye(m)
     else:
-        U, s, _ = np.linalg.svd(G)
+        U, s, _ = np.linalg.svd(G) if svd is None else svd
         rank = int(np.sum(s > RANK_RTOL * s[0]))
         if rank == m:
             basis, complement = np.eye(m), np.zeros((m, 0))
