@@ -163,7 +163,9 @@ class Robot:
         upper[upper > 1e10] = np.inf
         self.q_min, self.q_max = lower, upper
         self._description = description
-        self._axes_list = list(self.axes)
+        # a slice when the task axes are the leading ones (no fancy-index copy per call)
+        m = len(self.axes)
+        self._axes_list = slice(0, m) if self.axes == tuple(range(m)) else list(self.axes)
         self._zeros = np.zeros(self.n)
         self._lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -355,10 +357,10 @@ class Robot:
         axes = self._axes_list
         # Classical acceleration first: the calls below overwrite data.v and data.a.
         pin.forwardKinematics(model, data, q, qd, self._zeros)
-        jdq = pin.getFrameClassicalAcceleration(model, data, fid, self._lwa).linear[axes]
+        jdq = pin.getFrameClassicalAcceleration(model, data, fid, self._lwa).linear[axes].copy()
         pin.updateFramePlacement(model, data, fid)
-        x = data.oMf[fid].translation[axes]
-        J = pin.computeFrameJacobian(model, data, q, fid, self._lwa)[:3][axes]
+        x = data.oMf[fid].translation[axes].copy()
+        J = pin.computeFrameJacobian(model, data, q, fid, self._lwa)[:3][axes].copy()
         M = pin.crba(model, data, q)
         M = np.triu(M) + np.triu(M, 1).T
         G = np.array(pin.computeGeneralizedGravity(model, data, q))

@@ -461,10 +461,6 @@ def _same_direction(a, b):  # _merge_parallel: |u - v| < ANGLE_TOL
     return np.sqrt(np.sum((a - b) ** 2, axis=1)) < ANGLE_TOL
 
 
-def _same_plane(a, b):  # _zonohedron: |n x n'| < ANGLE_TOL
-    return np.linalg.norm(np.cross(a, b), axis=1) < ANGLE_TOL
-
-
 def _canonical_sign(units: NDArray[np.float64]) -> NDArray[np.float64]:
     """_merge_parallel's orientation: first clearly non-zero component positive, (N, 1, k)."""
     first = units[:, -1]
@@ -549,13 +545,16 @@ def _zonohedron_facets(H, units, norms, tol, ok) -> GenericFacets:
     # Each facet polygon is _polygon of the plane's two generators in the basis
     # (u_i, n x u_i); h_j must sit clearly above its first axis there.
     ok &= np.all(sin * norms[:, jj] > 2 * tol[:, None], axis=1)
-    nrm_cols = c / sin[:, None, :]  # (N, 3, P) unit plane normals
-    ok &= ~_parallel_pairs(nrm_cols, _same_plane)
-    nrm = np.swapaxes(nrm_cols, 1, 2)
+    nrm = np.swapaxes(c / sin[:, None, :], 1, 2)  # (N, P, 3) unit plane normals
     proj = nrm @ H  # (N, P, k)
-    in_plane = np.abs(proj) <= ANGLE_TOL * norms[:, None, :]
-    ok &= np.all(np.count_nonzero(in_plane, axis=2) == 2, axis=1)
-    off = np.where(in_plane, 0.0, np.abs(proj)).sum(axis=2)
+    aproj, limit = np.abs(proj), ANGLE_TOL * norms[:, None, :]
+    in_plane = aproj <= limit
+    # _zonohedron merges planes that are parallel within ANGLE_TOL.  Two such
+    # planes put a third generator within about ANGLE_TOL of one of them
+    # (|n . u| <= |n - n'| for u in the other plane), so testing every plane
+    # for a third generator within 2 ANGLE_TOL flags every state it would merge.
+    ok &= np.all(np.count_nonzero(aproj <= 2 * limit, axis=2) == 2, axis=1)
+    off = np.where(in_plane, 0.0, aproj).sum(axis=2)
     normals = np.empty((N, P, 2, 3))
     normals[:, :, 0] = nrm
     normals[:, :, 1] = -nrm
