@@ -14,10 +14,11 @@ import importlib
 import numpy as np
 import pytest
 
+import dynmanip.robot as robot_mod
 from _reference import brute_force_zonotope
 from dynmanip.analysis import analyze
 from dynmanip.batch import BatchAnalysis, analyze_batch, iter_analyze_batch
-from dynmanip.robot import chiacchio3, load_robot, planar_chain
+from dynmanip.robot import Robot, chiacchio3, load_robot, planar_chain
 
 zmod = importlib.import_module("dynmanip.zonotope")
 
@@ -211,3 +212,37 @@ def test_generic_facets_against_brute_force_hull(m):
         slack = f.offsets[i][None, :] - verts @ f.normals[i].T
         assert slack.min() > -1e-9
         np.testing.assert_allclose(slack.min(axis=0), 0.0, atol=1e-9)
+
+
+def test_asymmetric_limits_and_task_axes(panda):
+    """Centre offset J M^-1 (tau_min + tau_max) / 2, and task spaces of 1 and 2 axes."""
+    arm = planar_chain(
+        [1.0, 0.7, 0.4], [3.0, 2.0, 1.0], tau_min=[-80, -10, -3], tau_max=[40, 30, 5]
+    )
+    Q, QD = _states(arm, 40, 3.0, seed=21)
+    _assert_matches_single(arm, analyze_batch(arm, Q, QD, direction=[0, 1]), Q, QD, [0, 1])
+    path = robot_mod.example_robot_data_dir() + "/ur_description/urdf/ur5_robot.urdf"
+    for axes, direction in (("xz", [1.0, -1.0]), ("z", [1.0])):
+        ur = Robot.from_urdf(
+            path,
+            "tool0",
+            axes=axes,
+            tau_min=[-150, -150, -150, -28, -28, -28],
+            tau_max=[100, 150, 120, 28, 20, 28],
+        )
+        Q, QD = _states(ur, 30, 2.0, seed=22)
+        res = analyze_batch(ur, Q, QD, direction=direction)
+        assert res.normals.shape[2] == len(axes)
+        _assert_matches_single(ur, res, Q, QD, direction)
+
+
+def test_fewer_joints_than_task_dimensions():
+    """n = 2 joints in 3-D: every polytope is flat (rank 2), every state falls back."""
+    path = robot_mod.example_robot_data_dir() + "/ur_description/urdf/ur5_robot.urdf"
+    locked = ["elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"]
+    ur = Robot.from_urdf(path, "tool0", locked_joints=locked)
+    Q, QD = _states(ur, 8, 1.0, seed=23)
+    res = analyze_batch(ur, Q, QD, direction=[0.0, 0.0, 1.0])
+    assert ur.n == 2 and np.all(res.rank <= 2) and not res.generic.any()
+    assert np.all(res.margin <= 0) and np.all(res.ellipsoid_radii[:, 2] == 0)
+    _assert_matches_single(ur, res, Q, QD, [0.0, 0.0, 1.0])
