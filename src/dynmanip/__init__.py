@@ -16,6 +16,7 @@ J_dot qd term.
 """
 
 from .analysis import CapabilityAnalysis, DirectionalCapability, analyze, analyze_terms
+from .batch import BatchAnalysis, analyze_batch
 from .capability import (
     AccelerationPolytope,
     acceleration_polytope,
@@ -40,6 +41,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "AccelerationPolytope",
+    "BatchAnalysis",
     "CapabilityAnalysis",
     "DirectionalCapability",
     "DynamicsTerms",
@@ -50,6 +52,7 @@ __all__ = [
     "acceleration_polytope",
     "acceleration_radius",
     "analyze",
+    "analyze_batch",
     "analyze_terms",
     "chiacchio3",
     "directional_capability",

@@ -145,7 +145,7 @@ class BatchAnalysis:
         return int(self.q.shape[0])
 
     def columns(self) -> dict[str, NDArray]:
-        """Per-state scalar columns (for a CSV): t-independent names, one array each."""
+        """Per-state columns for a CSV: name -> (N,) array (q, qd, x, biases, r*, margin, ...)."""
         cols: dict[str, NDArray] = {}
         for j in range(self.q.shape[1]):
             cols[f"q{j + 1}"] = self.q[:, j]

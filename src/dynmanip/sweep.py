@@ -411,6 +411,13 @@ def sweep(
     Returns
     -------
     SweepResult
+
+    Examples
+    --------
+    >>> from dynmanip.robot import chiacchio3
+    >>> res = sweep(chiacchio3(), samples=500, seed=0, speed=1.0)
+    >>> res.stats.count, bool(res.global_radius <= res.mean_radius)
+    (500, True)
     """
     spec = sweep_spec(
         robot,
