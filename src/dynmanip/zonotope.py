@@ -174,10 +174,13 @@ def _zonotope(
         else:
             basis, complement = U[:, :rank], U[:, rank:]
 
-    local = basis.T @ G
-    verts_l, normals_l, offsets_l, faces = _full_rank(local, tol, with_vertices)
-    vertices = c + verts_l @ basis.T if with_vertices else np.zeros((0, m))
-    normals = normals_l @ basis.T
+    if rank == m:  # basis = I: the products with it below would change nothing
+        verts_l, normals, offsets_l, faces = _full_rank(G, tol, with_vertices)
+        vertices = c + verts_l if with_vertices else np.zeros((0, m))
+    else:
+        verts_l, normals_l, offsets_l, faces = _full_rank(basis.T @ G, tol, with_vertices)
+        vertices = c + verts_l @ basis.T if with_vertices else np.zeros((0, m))
+        normals = normals_l @ basis.T
     offsets = offsets_l + normals @ c
     if complement.shape[1]:
         w = complement.T
@@ -563,59 +566,131 @@ def _zonohedron_facets(H, units, norms, tol, ok) -> GenericFacets:
     )
 
 
-def _polygon_generic(G: NDArray[np.float64], tol: float):
-    """:func:`_polygon` for a generic (m=2, k) G without loops; None if not generic."""
-    f = generic_facets(G[None], np.array([tol]))
-    if not f.ok[0]:
+def _unit_columns(G: NDArray[np.float64], tol: float):
+    """Norms, canonically oriented unit columns and the orientation signs of a (m, k) G;
+    None when a column is zero or two are parallel (the cases _merge_parallel changes)."""
+    norms = np.sqrt((G * G).sum(axis=0))
+    if norms.min() <= tol:
         return None
-    H = f.generators[0]
-    edges = np.hstack([2 * H, -2 * H])
-    start = -H.sum(axis=1)
-    verts = start + np.vstack([np.zeros(2), np.cumsum(edges.T, axis=0)[:-1]])
-    return verts, f.normals[0], f.offsets[0]
+    units = G / norms
+    k = G.shape[1]
+    lead = np.argmax(np.abs(units) > RANK_RTOL, axis=0)  # first clearly non-zero component
+    sign = np.copysign(1.0, units[lead, np.arange(k)])
+    units *= sign
+    ii, jj = _pairs(k)
+    cos = np.abs((units.T @ units)[ii, jj])
+    if cos.size and cos.max() > _PARALLEL_COS:
+        cand = cos > _PARALLEL_COS
+        if _same_direction(units[:, ii[cand]].T, units[:, jj[cand]].T).any():
+            return None
+    return norms, units, sign
 
 
-# Corner signs (s_i, s_j) of the two generators of a facet's plane, in the
-# order _zonohedron walks the facet polygon: CCW seen from outside.
-_PLUS_CORNERS = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=np.int8)
-_MINUS_CORNERS = np.array([[1, -1], [-1, -1], [-1, 1], [1, 1]], dtype=np.int8)
+def _polygon_generic(G: NDArray[np.float64], tol: float):
+    """:func:`_polygon` for a generic (2, k) G without loops; None if not generic.
+
+    One state of :func:`generic_facets` written for a single matrix (fewer
+    numpy calls), plus the vertices.
+    """
+    if _unit_columns(G, tol) is None:
+        return None
+    y, x = G[1], G[0]
+    flip = (y < -tol) | ((np.abs(y) <= tol) & (x < 0))
+    H = np.where(flip, -G, G)
+    H = H[:, np.argsort(np.arctan2(H[1], H[0]))]
+    k = H.shape[1]
+    edges = np.empty((2, 2 * k))
+    edges[:, :k] = 2 * H
+    edges[:, k:] = -edges[:, :k]
+    direc = edges / np.sqrt(np.sum(edges * edges, axis=0))
+    normals = np.column_stack([direc[1], -direc[0]])
+    offsets = np.abs(normals[:k] @ H).sum(axis=1)
+    verts = np.empty((2 * k, 2))
+    verts[0] = -H.sum(axis=1)
+    verts[1:] = verts[0] + np.cumsum(edges.T, axis=0)[:-1]
+    return verts, normals, np.concatenate([offsets, offsets])
+
+
+@functools.lru_cache(maxsize=64)
+def _corner_keys(k: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Powers of two (k,), and the sign-vector bits that do not depend on the state.
+
+    A facet of the plane of generators (i, j) has the corners ``s_i, s_j`` in
+    the order _zonohedron walks its polygon (CCW from outside): (-,-) (+,-)
+    (+,+) (-,+) on the +n facet and (+,-) (-,-) (-,+) (+,+) on the -n facet.
+    With ``b`` the bits of the off-plane generators with ``n . h > 0``, the
+    keys are ``b + corner`` on the +n facet and ``(all - 2^i - 2^j) - b +
+    corner`` on the -n facet; the second array holds everything but ``+-b``,
+    shape (P, 2, 4).
+    """
+    pow2 = np.int64(1) << np.arange(k, dtype=np.int64)
+    ii, jj = _pairs(k)
+    bi, bj = pow2[ii][:, None], pow2[jj][:, None]
+    plus = bi * np.array([0, 1, 1, 0]) + bj * np.array([0, 0, 1, 1])
+    minus = bi * np.array([1, 0, 0, 1]) + bj * np.array([0, 0, 1, 1])
+    rest = (np.int64(1) << k) - 1 - bi - bj
+    const = np.stack([plus, rest + minus], axis=1)
+    pow2.setflags(write=False)
+    const.setflags(write=False)
+    return pow2, const
+
+
+_FACE_SIGN = np.array([[1], [-1]], dtype=np.int64)
 
 
 def _zonohedron_generic(G: NDArray[np.float64], tol: float):
     """:func:`_zonohedron` for a generic (3, k) G without loops; None if not generic.
 
-    Every facet of a generic zonohedron is the parallelogram
+    The facets are one state of :func:`generic_facets`, written for a single
+    matrix.  Every facet of a generic zonohedron is the parallelogram
     ``sum_{l != i, j} sign(n . h_l) h_l +- h_i +- h_j``, so each of its
-    corners is ``H s`` for a sign vector ``s``; equal corners of different
-    facets have equal sign vectors, which makes the merging of duplicate
-    vertices exact (and we check that distinct vertices are farther apart
-    than the merge tolerance of :func:`_zonohedron`, falling back otherwise).
+    corners is ``H s`` for a sign vector ``s``, kept as the bits of an
+    integer; equal corners of different facets have equal sign vectors, which
+    makes the merging of duplicate vertices exact (and we check that distinct
+    vertices are farther apart than the merge tolerance of
+    :func:`_zonohedron`, falling back otherwise).
     """
     k = G.shape[1]
-    if k > 62:  # sign vectors are packed into int64 keys
+    if k < 3 or k > 20:  # sign vectors index a table of 2^k entries
         return None
-    f = generic_facets(G[None], np.array([tol]))
-    if not f.ok[0]:
+    unit = _unit_columns(G, tol)
+    if unit is None:
         return None
-    H, in_plane, proj = f.generators[0], f.in_plane[0], f.proj[0]
+    norms, units, sign = unit
+    H = G * sign
     ii, jj = _pairs(k)
     P = ii.size
-    base = np.where(in_plane, 0, np.sign(proj)).astype(np.int8)  # (P, k)
-    signs = np.empty((P, 2, 4, k), dtype=np.int8)
-    signs[:, 0] = base[:, None, :]
-    signs[:, 1] = -base[:, None, :]
-    rows = np.arange(P)
-    signs[rows, 0, :, ii] = _PLUS_CORNERS[:, 0]
-    signs[rows, 0, :, jj] = _PLUS_CORNERS[:, 1]
-    signs[rows, 1, :, ii] = _MINUS_CORNERS[:, 0]
-    signs[rows, 1, :, jj] = _MINUS_CORNERS[:, 1]
-    signs = signs.reshape(P * 8, k)
-    keys = (signs > 0).astype(np.int64) @ (np.int64(1) << np.arange(k, dtype=np.int64))
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    order = np.argsort(first)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(order.size)
-    vertices = signs[first[order]] @ H.T
+    a, b = units[:, ii], units[:, jj]
+    c = np.empty((3, P))  # the arithmetic of np.cross
+    c[0] = a[1] * b[2] - a[2] * b[1]
+    c[1] = a[2] * b[0] - a[0] * b[2]
+    c[2] = a[0] * b[1] - a[1] * b[0]
+    sin = np.sqrt((c * c).sum(axis=0))
+    if (sin * norms[jj]).min() <= 2 * tol:
+        return None
+    nrm = (c / sin).T  # (P, 3)
+    proj = nrm @ H
+    aproj, limit = np.abs(proj), ANGLE_TOL * norms
+    in_plane = aproj <= limit
+    if not np.all(np.count_nonzero(aproj <= 2 * limit, axis=1) == 2):
+        return None
+    normals = np.empty((2 * P, 3))
+    normals[0::2] = nrm
+    normals[1::2] = -nrm
+    offsets = np.repeat(np.where(in_plane, 0.0, aproj).sum(axis=1), 2)
+
+    pow2, const = _corner_keys(k)
+    base = ((proj > 0) & ~in_plane) @ pow2  # (P,)
+    keys = (base[:, None, None] * _FACE_SIGN + const).ravel()  # (8P,) corners, facet order
+    # The first corner with each key is a vertex, in order of first appearance.
+    T = keys.size
+    first = np.full(1 << k, T)
+    np.minimum.at(first, keys, np.arange(T))
+    owner = first[keys]  # first corner with the same key
+    is_vertex = owner == np.arange(T)
+    number = np.cumsum(is_vertex) - 1
+    signs = ((keys[is_vertex][:, None] >> np.arange(k)) & 1) * 2.0 - 1.0
+    vertices = signs @ H.T
     # _zonohedron merges points closer than merge_tol (max-norm); make sure no two
     # distinct vertices are that close, with room for the round-off of the Gram form.
     sq = np.einsum("ij,ij->i", vertices, vertices)
@@ -624,5 +699,5 @@ def _zonohedron_generic(G: NDArray[np.float64], tol: float):
     merge_tol = max(tol, 1e-12) * 10
     if gap2.min() <= 3 * (2 * merge_tol) ** 2 + 1e-12 * sq.max():
         return None
-    idx = rank[inverse.ravel()].reshape(2 * P, 4)
-    return vertices, f.normals[0], f.offsets[0], list(idx)
+    idx = number[owner].reshape(2 * P, 4)
+    return vertices, normals, offsets, list(idx)
