@@ -15,7 +15,7 @@ from .capability import (
     signed_margin,
 )
 from .dynamics import DynamicsTerms, dynamics_terms, torque_to_acceleration
-from .ellipsoid import Ellipsoid, _ellipsoid_from_svd, kinematic_ellipsoid
+from .ellipsoid import Ellipsoid, _ellipsoid_from_svd
 
 __all__ = ["CapabilityAnalysis", "DirectionalCapability", "analyze", "analyze_terms"]
 
@@ -138,8 +138,9 @@ def analyze_terms(
     """
     # The same arithmetic as velocity_bias, gravity_bias, acceleration_polytope,
     # dynamic_manipulability_ellipsoid and acceleration_radius, with J M^-1 solved
-    # once (not five times) and one SVD of J M^-1 L shared by the polytope's rank
-    # and both ellipsoids (which differ only in their centres).
+    # once (not five times), one SVD of J M^-1 L shared by the polytope's rank
+    # and both ellipsoids (which differ only in their centres), and J validated
+    # once for the kinematic ellipsoid (= kinematic_ellipsoid(J)).
     JMinv = torque_to_acceleration(terms.J, terms.M)
     m, n = JMinv.shape
     lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
@@ -167,7 +168,7 @@ def analyze_terms(
         polytope=polytope,
         ellipsoid=ellipsoid,
         ellipsoid_gravity_only=replace(ellipsoid, center=x_grav + offset),
-        kinematic_ellipsoid=kinematic_ellipsoid(terms.J),
+        kinematic_ellipsoid=_ellipsoid_from_svd(np.linalg.svd(terms.J), np.zeros(m)),
         radius=max(0.0, margin),  # = acceleration_radius(polytope)
         margin=margin,
         directional=directional,
