@@ -1,4 +1,4 @@
-"""States per second of the full capability analysis: dynmanip batched, single-state, and the peer path.
+"""States per second of the full capability analysis: batched, single-state, and the peer path.
 
 "Full analysis" = dynamics terms (M, C, G, J, J_dot qd) + biases x_vel, x_grav +
 acceleration polytope facets + r* + the dynamic manipulability ellipsoid, at
@@ -191,7 +191,8 @@ def main(argv=None) -> int:
 
     print("machine:", json.dumps(info))
     print()
-    head = f"{'robot':<11} {'path':<8} {'states':>7} {'states/s':>11} {'us/state':>10} {'x peer':>8}"
+    cols = zip(("states", "states/s", "us/state", "x peer"), (7, 11, 10, 8))
+    head = f"{'robot':<11} {'path':<8} " + " ".join(f"{c:>{w}}" for c, w in cols)
     print(head)
     print("-" * len(head))
     for r in results:
