@@ -23,6 +23,7 @@ from .analysis import (
     analyze_terms,
     velocity_sweep,
 )
+from .batch import BatchAnalysis, analyze_batch
 from .capability import (
     AccelerationPolytope,
     acceleration_polytope,
@@ -47,6 +48,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "AccelerationPolytope",
+    "BatchAnalysis",
     "CapabilityAnalysis",
     "DirectionalCapability",
     "DynamicsTerms",
@@ -58,6 +60,7 @@ __all__ = [
     "acceleration_polytope",
     "acceleration_radius",
     "analyze",
+    "analyze_batch",
     "analyze_terms",
     "chiacchio3",
     "directional_capability",

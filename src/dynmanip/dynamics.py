@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from ._validation import check_matrix, check_square, check_vector
 
 __all__ = [
+    "BatchTerms",
     "DynamicsTerms",
     "dynamics_terms",
     "velocity_bias",
@@ -70,6 +71,35 @@ class DynamicsTerms:
         return self.x_vel + self.x_grav
 
 
+@dataclass(frozen=True)
+class BatchTerms:
+    """The terms of Eqs. (1)-(3) at N states, stacked along the first axis.
+
+    Filled by :meth:`dynmanip.robot.Robot.batch_terms`; the arrays are those
+    of :class:`DynamicsTerms` with a leading state axis.
+
+    Attributes
+    ----------
+    q, qd : (N, n) ndarray
+    M : (N, n, n) ndarray
+    C, G : (N, n) ndarray
+    J : (N, m, n) ndarray
+    jdot_qdot, x : (N, m) ndarray
+    """
+
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    M: NDArray[np.float64]
+    C: NDArray[np.float64]
+    G: NDArray[np.float64]
+    J: NDArray[np.float64]
+    jdot_qdot: NDArray[np.float64]
+    x: NDArray[np.float64]
+
+    def __len__(self) -> int:
+        return int(self.q.shape[0])
+
+
 def dynamics_terms(robot, q: ArrayLike, qd: ArrayLike) -> DynamicsTerms:
     """Evaluate M, C, G, J, J_dot qd and x for ``robot`` at (q, qd).
 
@@ -92,16 +122,19 @@ def dynamics_terms(robot, q: ArrayLike, qd: ArrayLike) -> DynamicsTerms:
     """
     q = check_vector("q", q, robot.n)
     qd = check_vector("qd", qd, robot.n)
-    terms = DynamicsTerms(
-        q=q,
-        qd=qd,
-        M=robot.mass_matrix(q),
-        C=robot.coriolis(q, qd),
-        G=robot.gravity_torque(q),
-        J=robot.jacobian(q),
-        jdot_qdot=robot.jdot_qdot(q, qd),
-        x=robot.position(q),
-    )
+    if hasattr(robot, "_state_terms"):  # a Robot: one fused pass over pinocchio
+        terms = DynamicsTerms(q, qd, *robot._state_terms(q, qd))
+    else:
+        terms = DynamicsTerms(
+            q=q,
+            qd=qd,
+            M=robot.mass_matrix(q),
+            C=robot.coriolis(q, qd),
+            G=robot.gravity_torque(q),
+            J=robot.jacobian(q),
+            jdot_qdot=robot.jdot_qdot(q, qd),
+            x=robot.position(q),
+        )
     if not (np.all(np.isfinite(terms.C)) and np.all(np.isfinite(terms.jdot_qdot))):
         raise ValueError(f"qd is too large: the velocity terms overflow at qd = {qd.tolist()}")
     return terms
@@ -132,12 +165,16 @@ def torque_to_acceleration(J: ArrayLike, M: ArrayLike) -> NDArray[np.float64]:
     if not np.allclose(M, M.T, rtol=0.0, atol=1e-9 * scale):
         raise ValueError("M must be symmetric (a mass matrix), got an asymmetric matrix")
     try:
-        np.linalg.cholesky(M)  # the cheapest test of positive definiteness
+        diag = np.diag(np.linalg.cholesky(M))  # the cheapest test of positive definiteness
     except np.linalg.LinAlgError:
+        diag = np.zeros(1)
+    # Cholesky succeeds on matrices that are singular to working precision; the
+    # spread of its diagonal bounds the conditioning from below, so reject ~1e14.
+    if diag.min() <= 1e-7 * diag.max():
         raise ValueError(
             "M must be positive definite; a singular mass matrix usually means a moving link "
             "without mass or inertia"
-        ) from None
+        )
     return np.linalg.solve(M, J.T).T  # M is symmetric: (M^-1 J^T)^T = J M^-1
 
 

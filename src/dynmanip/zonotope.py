@@ -27,6 +27,7 @@ exactly.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -146,6 +147,19 @@ def zonotope(generators: ArrayLike, center: ArrayLike | None = None) -> Zonotope
     if m not in (1, 2, 3):
         raise ValueError(f"generators must have 1, 2 or 3 rows (task dimension), got {m}")
     c = np.zeros(m) if center is None else check_vector("center", center, m)
+    return _zonotope(G, c)
+
+
+def _zonotope(
+    G: NDArray[np.float64], c: NDArray[np.float64], *, with_vertices: bool = True, svd=None
+) -> Zonotope:
+    """:func:`zonotope` on validated input.
+
+    Without vertices (an empty (0, m) array, no faces) when only the facets
+    are wanted, as in dynmanip.batch; ``svd`` may pass ``np.linalg.svd(G)``
+    when the caller has computed it already.
+    """
+    m = G.shape[0]
     scale = _scale(G)
     tol = RANK_RTOL * scale
     if scale == 0.0:
@@ -153,17 +167,20 @@ def zonotope(generators: ArrayLike, center: ArrayLike | None = None) -> Zonotope
         basis = np.zeros((m, 0))
         complement = np.eye(m)
     else:
-        U, s, _ = np.linalg.svd(G)
+        U, s, _ = np.linalg.svd(G) if svd is None else svd
         rank = int(np.sum(s > RANK_RTOL * s[0]))
         if rank == m:
             basis, complement = np.eye(m), np.zeros((m, 0))
         else:
             basis, complement = U[:, :rank], U[:, rank:]
 
-    local = basis.T @ G
-    verts_l, normals_l, offsets_l, faces = _full_rank(local, tol)
-    vertices = c + verts_l @ basis.T
-    normals = normals_l @ basis.T
+    if rank == m:  # basis = I: the products with it below would change nothing
+        verts_l, normals, offsets_l, faces = _full_rank(G, tol, with_vertices)
+        vertices = c + verts_l if with_vertices else np.zeros((0, m))
+    else:
+        verts_l, normals_l, offsets_l, faces = _full_rank(basis.T @ G, tol, with_vertices)
+        vertices = c + verts_l @ basis.T if with_vertices else np.zeros((0, m))
+        normals = normals_l @ basis.T
     offsets = offsets_l + normals @ c
     if complement.shape[1]:
         w = complement.T
@@ -181,8 +198,12 @@ def zonotope(generators: ArrayLike, center: ArrayLike | None = None) -> Zonotope
     )
 
 
-def _full_rank(G: NDArray[np.float64], tol: float):
-    """Vertices, normals, offsets (about the origin) and faces of a full-rank zonotope."""
+def _full_rank(G: NDArray[np.float64], tol: float, with_vertices: bool = True):
+    """Vertices, normals, offsets (about the origin) and faces of a full-rank zonotope.
+
+    Without vertices, the 3-D case skips the facet polygons (vertices and
+    faces come back empty); 1-D and 2-D cost nothing extra and are returned whole.
+    """
     r = G.shape[0]
     if r == 0:
         return np.zeros((1, 0)), np.zeros((0, 0)), np.zeros(0), []
@@ -190,9 +211,13 @@ def _full_rank(G: NDArray[np.float64], tol: float):
         h = float(np.abs(G).sum())
         return np.array([[-h], [h]]), np.array([[-1.0], [1.0]]), np.array([h, h]), []
     if r == 2:
-        verts, normals, offsets = _polygon(G, tol)
+        fast = _polygon_generic(G, tol)
+        verts, normals, offsets = fast if fast is not None else _polygon(G, tol)
         return verts, normals, offsets, []
-    return _zonohedron(G, tol)
+    if not with_vertices:
+        return _zonohedron(G, tol, with_vertices=False)
+    fast = _zonohedron_generic(G, tol)
+    return fast if fast is not None else _zonohedron(G, tol)
 
 
 def _merge_parallel(G: NDArray[np.float64], tol: float) -> NDArray[np.float64]:
@@ -242,22 +267,36 @@ def _polygon(G: NDArray[np.float64], tol: float):
     return verts, normals, offsets
 
 
-def _zonohedron(G: NDArray[np.float64], tol: float):
+def _zonohedron(G: NDArray[np.float64], tol: float, *, with_vertices: bool = True):
     """Vertices, facets and facet polygons of a full-rank 3-D zonotope."""
     H = _merge_parallel(G, tol)
     units = H / np.linalg.norm(H, axis=0)
     p = H.shape[1]
-    plane_normals: list[NDArray[np.float64]] = []
-    for i in range(p):
-        for j in range(i + 1, p):
-            nrm = np.cross(units[:, i], units[:, j])
-            nrm /= np.linalg.norm(nrm)  # distinct directions, so never zero
-            if not any(np.linalg.norm(np.cross(nrm, other)) < ANGLE_TOL for other in plane_normals):
-                plane_normals.append(nrm)
+    # Planes of all generator pairs (in pair order), then the first of each
+    # group of parallel ones -- a greedy pass over the precomputed "parallel" table.
+    ii, jj = _pairs(p)
+    pair_normals = np.cross(units[:, ii].T, units[:, jj].T)
+    pair_normals /= np.linalg.norm(pair_normals, axis=1)[:, None]  # distinct, so never zero
+    parallel = (
+        np.linalg.norm(np.cross(pair_normals[:, None, :], pair_normals[None, :, :]), axis=2)
+        < ANGLE_TOL
+    ).tolist()
+    kept: list[int] = []
+    for a in range(ii.size):
+        if not any(parallel[a][b] for b in kept):
+            kept.append(a)
+    plane_normals = list(pair_normals[kept])
 
     normals: list[NDArray[np.float64]] = []
     offsets: list[float] = []
     face_points: list[NDArray[np.float64]] = []
+    if not with_vertices:
+        nrm = np.array(plane_normals)
+        proj = nrm @ H
+        in_plane = np.abs(proj) <= ANGLE_TOL * np.linalg.norm(H, axis=0)
+        off = np.where(in_plane, 0.0, np.abs(proj)).sum(axis=1)
+        normals_pm = np.stack([nrm, -nrm], axis=1).reshape(-1, 3)
+        return np.zeros((0, 3)), normals_pm, np.repeat(off, 2), []
     for nrm in plane_normals:
         proj = nrm @ H
         in_plane = np.abs(proj) <= ANGLE_TOL * np.linalg.norm(H, axis=0)
@@ -274,9 +313,12 @@ def _zonohedron(G: NDArray[np.float64], tol: float):
             pts = shift + poly3 if sign > 0 else -shift - poly3[::-1]
             face_points.append(pts)
 
+    merge_tol = max(tol, 1e-12) * 10
+    merged = _merge_points(face_points, merge_tol)
+    if merged is not None:
+        return merged[0], np.array(normals), np.array(offsets), merged[1]
     vertices: list[NDArray[np.float64]] = []
     faces: list[NDArray[np.int64]] = []
-    merge_tol = max(tol, 1e-12) * 10
     for pts in face_points:
         idx = []
         for pt in pts:
@@ -289,3 +331,373 @@ def _zonohedron(G: NDArray[np.float64], tol: float):
                 idx.append(len(vertices) - 1)
         faces.append(np.array(idx, dtype=np.int64))
     return np.array(vertices), np.array(normals), np.array(offsets), faces
+
+
+def _merge_points(face_points: list[NDArray[np.float64]], merge_tol: float):
+    """Merge the facets' corner points into vertices without a Python loop per point.
+
+    The loop in :func:`_zonohedron` gives each point the first earlier vertex
+    within ``merge_tol`` (max-norm), else makes it a new vertex.  With ``f(i)``
+    the first point close to point i, that loop's answer is "point i belongs
+    to vertex f(i)" whenever ``f(f(i)) == f(i)`` for every i (each first
+    neighbour is itself a vertex) -- checked here; None when it fails, and the
+    caller runs the loop.
+    """
+    pts = np.concatenate(face_points)
+    close = np.abs(pts[:, None, :] - pts[None, :, :]).max(axis=2) <= merge_tol
+    first = np.argmax(close, axis=1)
+    if not np.array_equal(first[first], first):
+        return None
+    reps = np.flatnonzero(first == np.arange(first.size))
+    number = np.empty(first.size, dtype=np.int64)
+    number[reps] = np.arange(reps.size)
+    owner = number[first]
+    bounds = np.cumsum([0] + [len(f) for f in face_points])
+    faces = [owner[a:b].copy() for a, b in zip(bounds[:-1], bounds[1:])]
+    return pts[reps], faces
+
+
+# ---------------------------------------------------------------------------
+# Generic position, vectorized over a stack of states
+# ---------------------------------------------------------------------------
+#
+# Almost every state of a real arm puts the generators of its polytope in
+# *generic position*: none is zero, no two are parallel and (in 3-D) no three
+# are coplanar.  Then a 2-D zonotope of k generators has exactly 2k edges and
+# a 3-D one exactly k(k-1) facets, one pair per pair of generators, and the
+# facets follow from array operations alone.  The functions below compute
+# them for a stack of N generator matrices at once -- the same facets, in the
+# same order, as :func:`_polygon` and :func:`_zonohedron` -- and flag the
+# states that are *not* generic, which the callers send through the general
+# (looping) code above.  :func:`zonotope` uses them with N = 1 and
+# :mod:`dynmanip.batch` with N in the thousands.
+
+
+@dataclass(frozen=True)
+class GenericFacets:
+    """Facets of a stack of full-rank zonotopes in generic position (about the origin).
+
+    Attributes
+    ----------
+    ok : (N,) bool ndarray
+        True where the state is in generic position; the other rows of the
+        arrays below are meaningless and must be recomputed by :func:`zonotope`.
+    normals : (N, F, m) ndarray
+        Unit outward normals, F = 2 (m = 1), 2k (m = 2) or k(k-1) (m = 3).
+    offsets : (N, F) ndarray
+        Offsets of the zonotope centred at the origin: ``normals @ x <= offsets``.
+    generators : (N, m, k) ndarray
+        The generators as oriented by the construction (2-D: into the upper
+        half-plane and sorted by angle; 3-D: first clear component positive).
+    proj : (N, P, k) ndarray or None
+        3-D only: ``n_p . h_j`` for each generator-pair plane p (P = k(k-1)/2,
+        pairs in ``numpy.triu_indices`` order).
+    in_plane : (N, P, k) bool ndarray or None
+        3-D only: which generators lie in plane p (exactly its own pair when ok).
+    """
+
+    ok: NDArray[np.bool_]
+    normals: NDArray[np.float64]
+    offsets: NDArray[np.float64]
+    generators: NDArray[np.float64]
+    proj: NDArray[np.float64] | None = None
+    in_plane: NDArray[np.bool_] | None = None
+
+
+def facet_count(m: int, k: int) -> int:
+    """Number of facets of an m-D zonotope of k generators in generic position."""
+    return {1: 2, 2: 2 * k, 3: k * (k - 1)}[m]
+
+
+def max_facet_count(m: int, k: int) -> int:
+    """The most facets :func:`zonotope` can return for k generators in m dimensions.
+
+    Degenerate (merged, dropped or flat) cases never exceed this: a flat
+    zonotope adds one pair of equality facets per missing dimension.
+    """
+    if m == 1:
+        return 2
+    if m == 2:
+        return max(2 * k, 4)
+    return max(k * (k - 1), 2 * k + 2, 6)
+
+
+# cos(angle) above which two unit vectors are *possibly* parallel.  The exact
+# tests of the looping code (|u - v| < ANGLE_TOL, |n x n'| < ANGLE_TOL) only
+# pass far above this (cos > 1 - 1e-18), so a state that passes this cheaper
+# test is certainly not merged by them; one that fails it goes to them.
+_PARALLEL_COS = 1.0 - 1e-12
+
+
+@functools.lru_cache(maxsize=64)
+def _pairs(k: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    ii, jj = np.triu_indices(k, 1)
+    ii.setflags(write=False)
+    jj.setflags(write=False)
+    return ii, jj
+
+
+def _column_norms(G: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.sqrt(np.sum(G * G, axis=-2))
+
+
+def _parallel_pairs(vectors: NDArray[np.float64], exact) -> NDArray[np.bool_]:
+    """Per state, whether two of the (N, d, k) unit vectors count as parallel.
+
+    A cheap Gram test picks the candidate pairs; ``exact(a, b)`` -- the test
+    of the looping code, on (c, d) arrays of candidate pairs -- decides them.
+    """
+    N, _, k = vectors.shape
+    if k < 2:
+        return np.zeros(N, bool)
+    ii, jj = _pairs(k)
+    gram = np.swapaxes(vectors, 1, 2) @ vectors
+    rows, pairs = np.nonzero(np.abs(gram[:, ii, jj]) > _PARALLEL_COS)
+    found = np.zeros(N, bool)
+    if rows.size:
+        a, b = vectors[rows, :, ii[pairs]], vectors[rows, :, jj[pairs]]
+        found[rows[exact(a, b)]] = True
+    return found
+
+
+def _same_direction(a, b):  # _merge_parallel: |u - v| < ANGLE_TOL
+    return np.sqrt(np.sum((a - b) ** 2, axis=1)) < ANGLE_TOL
+
+
+def _canonical_sign(units: NDArray[np.float64]) -> NDArray[np.float64]:
+    """_merge_parallel's orientation: first clearly non-zero component positive, (N, 1, k)."""
+    first = units[:, -1]
+    for row in range(units.shape[1] - 2, -1, -1):
+        u = units[:, row]
+        first = np.where(np.abs(u) > RANK_RTOL, u, first)
+    return np.where(first < 0, -1.0, 1.0)[:, None, :]
+
+
+def generic_facets(G: NDArray[np.float64], tol: NDArray[np.float64]) -> GenericFacets:
+    """Facets of the zonotopes ``{G[i] s : |s|_inf <= 1}`` for a stack of full-rank G.
+
+    Parameters
+    ----------
+    G : (N, m, k) ndarray
+        Generator matrices, m in {1, 2, 3}; each assumed of rank m (callers
+        check the rank: a rank-deficient state that passes the generic-position
+        tests below is not flagged).
+    tol : (N,) ndarray
+        Absolute tolerance per state, ``RANK_RTOL`` times the largest
+        generator norm, as in :func:`zonotope`.
+
+    Returns
+    -------
+    GenericFacets
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):  # degenerate rows are flagged
+        return _generic_facets(G, tol)
+
+
+def _generic_facets(G, tol) -> GenericFacets:
+    N, m, k = G.shape
+    if m == 1:
+        h = np.abs(G[:, 0, :]).sum(axis=1)
+        normals = np.broadcast_to(np.array([[-1.0], [1.0]]), (N, 2, 1)).copy()
+        return GenericFacets(np.ones(N, bool), normals, np.stack([h, h], axis=1), G)
+    norms = _column_norms(G)
+    ok = np.all(norms > tol[:, None], axis=1)
+    units = G / np.where(norms > 0, norms, 1.0)[:, None, :]
+    sign = _canonical_sign(units)
+    units = units * sign
+    ok &= ~_parallel_pairs(units, _same_direction)
+    if m == 2:
+        return _polygon_facets(G, tol, ok)
+    return _zonohedron_facets(G * sign, units, norms, tol, ok)
+
+
+def _polygon_facets(H, tol, ok) -> GenericFacets:
+    N, _, k = H.shape
+    y, x = H[:, 1, :], H[:, 0, :]
+    t = tol[:, None]
+    # _polygon's orientation into the upper half-plane, then its sort by angle.
+    flip = (y < -t) | ((np.abs(y) <= t) & (x < 0))
+    H = np.where(flip[:, None, :], -H, H)
+    order = np.argsort(np.arctan2(H[:, 1, :], H[:, 0, :]), axis=1)
+    H = H[np.arange(N)[:, None, None], np.arange(2)[None, :, None], order[:, None, :]]
+    edges = 2 * H
+    direc = edges / _column_norms(edges)[:, None, :]
+    normals = np.empty((N, 2 * k, 2))
+    normals[:, :k, 0] = direc[:, 1, :]  # edge direction turned -90 deg
+    normals[:, :k, 1] = -direc[:, 0, :]
+    normals[:, k:] = -normals[:, :k]  # the edges -2h, walked second
+    offsets = np.abs(normals[:, :k] @ H).sum(axis=2)
+    return GenericFacets(ok, normals, np.concatenate([offsets, offsets], axis=1), H)
+
+
+def _zonohedron_facets(H, units, norms, tol, ok) -> GenericFacets:
+    """3-D facets; H and units already in the canonical orientation."""
+    N, _, k = H.shape
+    ii, jj = _pairs(k)
+    P = ii.size
+    if P == 0:  # one generator cannot span 3-D: never full rank
+        return GenericFacets(np.zeros(N, bool), np.zeros((N, 0, 3)), np.zeros((N, 0)), H)
+    a, b = units[:, :, ii], units[:, :, jj]
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    c = np.empty((N, 3, P))  # the arithmetic of np.cross
+    c[:, 0] = a1 * b2 - a2 * b1
+    c[:, 1] = a2 * b0 - a0 * b2
+    c[:, 2] = a0 * b1 - a1 * b0
+    sin = _column_norms(c)
+    # Each facet polygon is _polygon of the plane's two generators in the basis
+    # (u_i, n x u_i); h_j must sit clearly above its first axis there.
+    ok &= np.all(sin * norms[:, jj] > 2 * tol[:, None], axis=1)
+    nrm = np.swapaxes(c / sin[:, None, :], 1, 2)  # (N, P, 3) unit plane normals
+    proj = nrm @ H  # (N, P, k)
+    aproj, limit = np.abs(proj), ANGLE_TOL * norms[:, None, :]
+    in_plane = aproj <= limit
+    # _zonohedron merges planes that are parallel within ANGLE_TOL.  Two such
+    # planes put a third generator within about ANGLE_TOL of one of them
+    # (|n . u| <= |n - n'| for u in the other plane), so testing every plane
+    # for a third generator within 2 ANGLE_TOL flags every state it would merge.
+    ok &= np.all(np.count_nonzero(aproj <= 2 * limit, axis=2) == 2, axis=1)
+    off = np.where(in_plane, 0.0, aproj).sum(axis=2)
+    normals = np.empty((N, P, 2, 3))
+    normals[:, :, 0] = nrm
+    normals[:, :, 1] = -nrm
+    return GenericFacets(
+        ok, normals.reshape(N, 2 * P, 3), np.repeat(off, 2, axis=1), H, proj, in_plane
+    )
+
+
+def _unit_columns(G: NDArray[np.float64], tol: float):
+    """Norms, canonically oriented unit columns and the orientation signs of a (m, k) G;
+    None when a column is zero or two are parallel (the cases _merge_parallel changes)."""
+    norms = np.sqrt((G * G).sum(axis=0))
+    if norms.min() <= tol:
+        return None
+    units = G / norms
+    k = G.shape[1]
+    lead = np.argmax(np.abs(units) > RANK_RTOL, axis=0)  # first clearly non-zero component
+    sign = np.copysign(1.0, units[lead, np.arange(k)])
+    units *= sign
+    ii, jj = _pairs(k)
+    cos = np.abs((units.T @ units)[ii, jj])
+    if cos.size and cos.max() > _PARALLEL_COS:
+        cand = cos > _PARALLEL_COS
+        if _same_direction(units[:, ii[cand]].T, units[:, jj[cand]].T).any():
+            return None
+    return norms, units, sign
+
+
+def _polygon_generic(G: NDArray[np.float64], tol: float):
+    """:func:`_polygon` for a generic (2, k) G without loops; None if not generic.
+
+    One state of :func:`generic_facets` written for a single matrix (fewer
+    numpy calls), plus the vertices.
+    """
+    if _unit_columns(G, tol) is None:
+        return None
+    y, x = G[1], G[0]
+    flip = (y < -tol) | ((np.abs(y) <= tol) & (x < 0))
+    H = np.where(flip, -G, G)
+    H = H[:, np.argsort(np.arctan2(H[1], H[0]))]
+    k = H.shape[1]
+    edges = np.empty((2, 2 * k))
+    edges[:, :k] = 2 * H
+    edges[:, k:] = -edges[:, :k]
+    direc = edges / np.sqrt(np.sum(edges * edges, axis=0))
+    normals = np.column_stack([direc[1], -direc[0]])
+    offsets = np.abs(normals[:k] @ H).sum(axis=1)
+    verts = np.empty((2 * k, 2))
+    verts[0] = -H.sum(axis=1)
+    verts[1:] = verts[0] + np.cumsum(edges.T, axis=0)[:-1]
+    return verts, normals, np.concatenate([offsets, offsets])
+
+
+@functools.lru_cache(maxsize=64)
+def _corner_keys(k: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+    """Powers of two (k,), and the sign-vector bits that do not depend on the state.
+
+    A facet of the plane of generators (i, j) has the corners ``s_i, s_j`` in
+    the order _zonohedron walks its polygon (CCW from outside): (-,-) (+,-)
+    (+,+) (-,+) on the +n facet and (+,-) (-,-) (-,+) (+,+) on the -n facet.
+    With ``b`` the bits of the off-plane generators with ``n . h > 0``, the
+    keys are ``b + corner`` on the +n facet and ``(all - 2^i - 2^j) - b +
+    corner`` on the -n facet; the second array holds everything but ``+-b``,
+    shape (P, 2, 4).
+    """
+    pow2 = np.int64(1) << np.arange(k, dtype=np.int64)
+    ii, jj = _pairs(k)
+    bi, bj = pow2[ii][:, None], pow2[jj][:, None]
+    plus = bi * np.array([0, 1, 1, 0]) + bj * np.array([0, 0, 1, 1])
+    minus = bi * np.array([1, 0, 0, 1]) + bj * np.array([0, 0, 1, 1])
+    rest = (np.int64(1) << k) - 1 - bi - bj
+    const = np.stack([plus, rest + minus], axis=1)
+    pow2.setflags(write=False)
+    const.setflags(write=False)
+    return pow2, const
+
+
+_FACE_SIGN = np.array([[1], [-1]], dtype=np.int64)
+
+
+def _zonohedron_generic(G: NDArray[np.float64], tol: float):
+    """:func:`_zonohedron` for a generic (3, k) G without loops; None if not generic.
+
+    The facets are one state of :func:`generic_facets`, written for a single
+    matrix.  Every facet of a generic zonohedron is the parallelogram
+    ``sum_{l != i, j} sign(n . h_l) h_l +- h_i +- h_j``, so each of its
+    corners is ``H s`` for a sign vector ``s``, kept as the bits of an
+    integer; equal corners of different facets have equal sign vectors, which
+    makes the merging of duplicate vertices exact (and we check that distinct
+    vertices are farther apart than the merge tolerance of
+    :func:`_zonohedron`, falling back otherwise).
+    """
+    k = G.shape[1]
+    if k < 3 or k > 20:  # sign vectors index a table of 2^k entries
+        return None
+    unit = _unit_columns(G, tol)
+    if unit is None:
+        return None
+    norms, units, sign = unit
+    H = G * sign
+    ii, jj = _pairs(k)
+    P = ii.size
+    a, b = units[:, ii], units[:, jj]
+    c = np.empty((3, P))  # the arithmetic of np.cross
+    c[0] = a[1] * b[2] - a[2] * b[1]
+    c[1] = a[2] * b[0] - a[0] * b[2]
+    c[2] = a[0] * b[1] - a[1] * b[0]
+    sin = np.sqrt((c * c).sum(axis=0))
+    if (sin * norms[jj]).min() <= 2 * tol:
+        return None
+    nrm = (c / sin).T  # (P, 3)
+    proj = nrm @ H
+    aproj, limit = np.abs(proj), ANGLE_TOL * norms
+    in_plane = aproj <= limit
+    if not np.all(np.count_nonzero(aproj <= 2 * limit, axis=1) == 2):
+        return None
+    normals = np.empty((2 * P, 3))
+    normals[0::2] = nrm
+    normals[1::2] = -nrm
+    offsets = np.repeat(np.where(in_plane, 0.0, aproj).sum(axis=1), 2)
+
+    pow2, const = _corner_keys(k)
+    base = ((proj > 0) & ~in_plane) @ pow2  # (P,)
+    keys = (base[:, None, None] * _FACE_SIGN + const).ravel()  # (8P,) corners, facet order
+    # The first corner with each key is a vertex, in order of first appearance.
+    T = keys.size
+    first = np.full(1 << k, T)
+    np.minimum.at(first, keys, np.arange(T))
+    owner = first[keys]  # first corner with the same key
+    is_vertex = owner == np.arange(T)
+    number = np.cumsum(is_vertex) - 1
+    signs = ((keys[is_vertex][:, None] >> np.arange(k)) & 1) * 2.0 - 1.0
+    vertices = signs @ H.T
+    # _zonohedron merges points closer than merge_tol (max-norm); make sure no two
+    # distinct vertices are that close, with room for the round-off of the Gram form.
+    sq = np.einsum("ij,ij->i", vertices, vertices)
+    gap2 = sq[:, None] + sq[None, :] - 2.0 * (vertices @ vertices.T)
+    np.fill_diagonal(gap2, np.inf)
+    merge_tol = max(tol, 1e-12) * 10
+    if gap2.min() <= 3 * (2 * merge_tol) ** 2 + 1e-12 * sq.max():
+        return None
+    idx = number[owner].reshape(2 * P, 4)
+    return vertices, normals, offsets, list(idx)

@@ -22,6 +22,8 @@ _SUBCOMMANDS = (
     "posture",
     "reproduce",
     "robots",
+    "sweep",
+    "trajectory",
     "velocity",
 )
 
