@@ -23,7 +23,11 @@ def run_json(capsys, argv):
 
 
 def test_paper_case_json(capsys):
-    out = run_json(capsys, ["--robot", "chiacchio3", *START, "--drive-joint", "1", "--speed", "1"])
+    # The paper's Figure 4 follows the start's elbow branch.
+    out = run_json(
+        capsys,
+        ["--robot", "chiacchio3", *START, "--drive-joint", "1", "--speed", "1", "--branch", "start"],
+    )
     for key in (*KEYS, "moving_at_static_best", "static_at_moving_best", "ratio"):
         assert key in out
     assert out["method"] == "closed-form" and out["drive_joint"] == 1
@@ -50,6 +54,19 @@ def test_speed_scales_the_velocity(capsys):
     # Stationary results do not depend on the speed.
     ref = run_json(capsys, [*START, "--points", "200"])
     assert out["static_best_accel"] == pytest.approx(ref["static_best_accel"])
+
+
+def test_default_searches_the_whole_loop_like_the_continuation(capsys):
+    """The same arm as a planar chain (closed form) and as a URDF (continuation) agrees."""
+    planar = run_json(capsys, [*START, "--points", "400"])
+    urdf = run_json(
+        capsys,
+        ["--urdf", str(DATA / "chiacchio3_xz.urdf"), "--frame", "tip", "--axes", "xz", *START],
+    )
+    assert planar["branch"].startswith("both")
+    np.testing.assert_allclose(planar["static_best_q"], urdf["static_best_q"], atol=2e-3)
+    assert planar["static_best_accel"] == pytest.approx(urdf["static_best_accel"], rel=1e-3)
+    assert planar["moving_best_accel"] == pytest.approx(urdf["moving_best_accel"], rel=2e-2)
 
 
 def test_branch_and_range_options(capsys):

@@ -52,8 +52,12 @@ def register(sub) -> None:
     parser.add_argument(
         "--branch",
         choices=("start", "other", "both"),
-        default="start",
-        help="closed form: the start's elbow branch, the other one, or the whole loop",
+        default="both",
+        help=(
+            "closed form: the whole self-motion loop (default, as the numerical continuation "
+            "traces it for other arms), the start's elbow branch only (the paper's Figure 4), "
+            "or the other branch"
+        ),
     )
     parser.add_argument(
         "--step",
@@ -110,6 +114,7 @@ def _check_args(args: argparse.Namespace, robot) -> tuple[np.ndarray, np.ndarray
 
 
 def _within(qs: np.ndarray, drive: int, rng) -> np.ndarray:
+    """The samples with the drive joint in ``rng``; raises if none."""
     if rng is None:
         return qs
     keep = (qs[:, drive] >= rng[0]) & (qs[:, drive] <= rng[1])
@@ -119,6 +124,15 @@ def _within(qs: np.ndarray, drive: int, rng) -> np.ndarray:
             f"{rng.tolist()}"
         )
     return qs[keep]
+
+
+def _is_one_piece(qs: np.ndarray, kept: np.ndarray) -> bool:
+    """Whether ``kept`` is one contiguous run of the curve ``qs`` (refinement needs neighbours)."""
+    if kept.shape[0] == qs.shape[0]:
+        return True
+    steps = np.linalg.norm(np.diff(kept, axis=0), axis=1)
+    typical = np.median(np.linalg.norm(np.diff(qs, axis=0), axis=1))
+    return bool(np.all(steps <= 3.0 * typical))
 
 
 def _closed_form(robot, q0, drive, args) -> tuple[np.ndarray, dict]:
@@ -145,6 +159,7 @@ def _closed_form(robot, q0, drive, args) -> tuple[np.ndarray, dict]:
         "q1_range": [sm.q1_min, sm.q1_max],
         "q1_ends": list(sm.ends),
     }
+    info["_all"] = qs
     return _within(qs, drive, args.range), info
 
 
@@ -169,6 +184,7 @@ def _continuation(robot, q0, drive, args) -> tuple[np.ndarray, dict]:
         "step": args.step,
         "max_position_error": float(curve.position_error.max()),
     }
+    info["_all"] = curve.q
     return _within(curve.q, drive, args.range), info
 
 
@@ -181,9 +197,16 @@ def run(args: argparse.Namespace) -> int:
     self_motion_velocity(robot.jacobian(q0), drive, args.speed)
     planar3 = bool(getattr(robot, "planar", False)) and robot.n == 3 and robot.m == 2
     qs, info = (_closed_form if planar3 else _continuation)(robot, q0, drive, args)
+    # --range may cut the loop into pieces; refining between the ends of two pieces would
+    # interpolate across a gap, so refinement is then switched off (and said).
+    refine = not args.no_refine
+    if refine and args.range is not None and not _is_one_piece(info.pop("_all"), qs):
+        refine = False
+        info["note"] = "--range splits the self-motion into pieces: samples not refined"
+    info.pop("_all", None)
     x0 = robot.position(q0)
     search = posture_search(
-        robot, qs, direction, drive=drive, speed=args.speed, x=x0, refine=not args.no_refine
+        robot, qs, direction, drive=drive, speed=args.speed, x=x0, refine=refine
     )
     out = {
         "robot": robot.name,
@@ -242,6 +265,8 @@ def format_posture(out: dict) -> str:
         lines.append(
             f"{label:22s}{_fmt(out[qkey]):<{width}s}  {_num(out[st]):>10s} {_num(out[mv]):>9s}"
         )
+    if out.get("note"):
+        lines.append(f"note: {out['note']}")
     ratio = out.get("ratio")
     if ratio is not None and np.isfinite(ratio):
         lines.append(f"moving optimum / static optimum: {ratio:.2f}")
