@@ -179,7 +179,7 @@ def test_plot_posture_panel_draws_line_to_polytope_boundary():
     a = analyze(robot, q, qd, direction=[-1, 0])
     assert (xs[0] - xs[1]) / 0.01 == pytest.approx(a.directional.max, rel=1e-9)
     labels = [p.get_label() for p in ax.patches]
-    assert "acceleration polytope" in labels and "ellipsoid, gravity only" in labels
+    assert "acceleration polytope" in labels and "ellipsoid, gravity only (robot at rest)" in labels
     assert ax.get_title() == "t"
     plt.close(fig)
 
@@ -188,7 +188,7 @@ def test_plot_posture_panel_stationary_has_no_gravity_ellipsoid():
     fig, ax = plt.subplots()
     case_b.plot_posture_panel(chiacchio3(), [1.6, -1.6, -1.4], None, ax)
     labels = [p.get_label() for p in ax.patches]
-    assert "ellipsoid, gravity only" not in labels and "ellipsoid" in labels
+    assert labels == ["acceleration polytope", "ellipsoid, same correction as the polytope"]
     plt.close(fig)
 
 

@@ -26,7 +26,17 @@ def test_paper_case_json(capsys):
     # The paper's Figure 4 follows the start's elbow branch.
     out = run_json(
         capsys,
-        ["--robot", "chiacchio3", *START, "--drive-joint", "1", "--speed", "1", "--branch", "start"],
+        [
+            "--robot",
+            "chiacchio3",
+            *START,
+            "--drive-joint",
+            "1",
+            "--speed",
+            "1",
+            "--branch",
+            "start",
+        ],
     )
     for key in (*KEYS, "moving_at_static_best", "static_at_moving_best", "ratio"):
         assert key in out

@@ -351,7 +351,14 @@ def plot_posture_panel(
     x = a.terms.x
     moving = qd is not None and np.any(np.asarray(qd) != 0)
     plot_polytope(a.polytope, ax, origin=x, scale=scale, alpha=0.85, label="acceleration polytope")
-    plot_ellipsoid(a.ellipsoid, ax, origin=x, scale=scale, facecolor="white", label="ellipsoid")
+    plot_ellipsoid(
+        a.ellipsoid,
+        ax,
+        origin=x,
+        scale=scale,
+        facecolor="white",
+        label="ellipsoid, same correction as the polytope",
+    )
     if moving:
         plot_ellipsoid(
             a.ellipsoid_gravity_only,
@@ -361,7 +368,7 @@ def plot_posture_panel(
             facecolor=ELLIPSOID_GRAVITY_FACE,
             alpha=0.75,
             zorder=3,
-            label="ellipsoid, gravity only",
+            label="ellipsoid, gravity only (robot at rest)",
         )
     pts = robot.link_points(q)[:, :2]
     plot_arm(pts, ax, zorder=0.5)  # under the (translucent) polytope
