@@ -97,3 +97,22 @@ def test_gravity_is_configurable():
     g2 = chiacchio3(gravity=1.62).gravity_torque(q)
     np.testing.assert_allclose(g2, g1 * 1.62 / 9.81)
     np.testing.assert_allclose(chiacchio3(gravity=0.0).gravity_torque(q), 0.0)
+
+
+def test_one_joint_arm_has_a_matrix_jacobian():
+    # Regression: pinocchio returns a (6,) vector for a one-joint arm's frame
+    # Jacobian; J must still be (m, 1) in every path (single, fused, batched).
+    from dynmanip.analysis import analyze
+    from dynmanip.batch import analyze_batch
+
+    arm = planar_chain([1.0], [2.0], tau_limits=[5.0])
+    q, qd = np.array([0.3]), np.array([1.5])
+    ref = PlanarChainLagrangian([1.0], [2.0])
+    np.testing.assert_allclose(arm.jacobian(q), ref.jacobian(q), atol=1e-12)
+    t = dynamics_terms(arm, q, qd)
+    assert t.J.shape == (2, 1)
+    np.testing.assert_allclose(t.J, ref.jacobian(q), atol=1e-12)
+    a = analyze(arm, q, qd)
+    assert a.polytope.rank == 1 and a.radius == 0.0  # a segment has no interior
+    b = analyze_batch(arm, q[None], qd[None])
+    np.testing.assert_allclose(b.margin, [a.margin], atol=1e-9)

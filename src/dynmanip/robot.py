@@ -329,7 +329,8 @@ class Robot:
         J6 = pin.computeFrameJacobian(
             self._model, self._data, q, self._frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         )
-        return np.array(J6[:3])[list(self.axes)]
+        # pinocchio returns a (6,) vector, not a (6, 1) matrix, for a one-joint arm
+        return np.array(J6).reshape(6, self.n)[:3][list(self.axes)]
 
     def jdot_qdot(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
         """Classical acceleration of the end-effector at zero joint acceleration, shape (m,).
@@ -390,7 +391,8 @@ class Robot:
         jdq = pin.getFrameClassicalAcceleration(model, data, fid, self._lwa).linear[axes].copy()
         pin.updateFramePlacement(model, data, fid)
         x = data.oMf[fid].translation[axes].copy()
-        J = pin.computeFrameJacobian(model, data, q, fid, self._lwa)[:3][axes].copy()
+        J6 = pin.computeFrameJacobian(model, data, q, fid, self._lwa).reshape(6, self.n)
+        J = J6[:3][axes].copy()  # reshaped: a one-joint arm gets a (6,) vector from pinocchio
         M = pin.crba(model, data, q)
         M = np.triu(M) + np.triu(M, 1).T
         G = np.array(pin.computeGeneralizedGravity(model, data, q))
@@ -438,7 +440,7 @@ class Robot:
             jdq[i] = classical(model, data, fid, lwa).linear[axes]
             place(model, data, fid)
             x[i] = oMf[fid].translation[axes]
-            J[i] = jac(model, data, q, fid, lwa)[:3][axes]
+            J[i] = jac(model, data, q, fid, lwa).reshape(6, n)[:3][axes]  # (6,) when n = 1
             M[i] = crba(model, data, q)
             G[i] = grav(model, data, q)
             C[i] = nle(model, data, q, qd)
