@@ -20,7 +20,7 @@ __all__ = [
 
 
 def _finite(name: str, arr: NDArray[np.float64]) -> NDArray[np.float64]:
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} must contain only finite numbers, got {arr.tolist()}")
     return arr
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _linalg
 from ._validation import check_matrix, check_square, check_vector
 
 __all__ = [
@@ -161,21 +162,37 @@ def torque_to_acceleration(J: ArrayLike, M: ArrayLike) -> NDArray[np.float64]:
     """
     M = check_square("M", M)
     J = check_matrix("J", J, (None, M.shape[0]))
+    _check_symmetric(M)
+    _check_positive_definite(M)
+    return _jminv(J, M)
+
+
+def _check_symmetric(M: NDArray[np.float64]) -> None:
+    """Raise unless the finite square ``M`` is symmetric to 1e-9 of its largest entry.
+
+    ``max |M - M^T| <= atol`` is ``np.allclose(M, M.T, rtol=0, atol=atol)`` for
+    finite M, at a tenth of the cost.
+    """
     scale = max(1.0, float(np.abs(M).max(initial=0.0)))
-    if not np.allclose(M, M.T, rtol=0.0, atol=1e-9 * scale):
+    if float(np.abs(M - M.T).max(initial=0.0)) > 1e-9 * scale:
         raise ValueError("M must be symmetric (a mass matrix), got an asymmetric matrix")
-    try:
-        diag = np.diag(np.linalg.cholesky(M))  # the cheapest test of positive definiteness
-    except np.linalg.LinAlgError:
-        diag = np.zeros(1)
+
+
+def _check_positive_definite(M: NDArray[np.float64]) -> None:
+    """Raise unless the symmetric ``M`` is positive definite and not singular to ~1e14."""
+    diag = _linalg.cholesky_diagonal(M)  # the cheapest test of positive definiteness
     # Cholesky succeeds on matrices that are singular to working precision; the
     # spread of its diagonal bounds the conditioning from below, so reject ~1e14.
-    if diag.min() <= 1e-7 * diag.max():
+    if not diag or not min(diag) > 1e-7 * max(diag):
         raise ValueError(
             "M must be positive definite; a singular mass matrix usually means a moving link "
             "without mass or inertia"
         )
-    return np.linalg.solve(M, J.T).T  # M is symmetric: (M^-1 J^T)^T = J M^-1
+
+
+def _jminv(J: NDArray[np.float64], M: NDArray[np.float64]) -> NDArray[np.float64]:
+    """J M^-1 for a validated J and a checked (symmetric positive definite) M."""
+    return _linalg.solve(M, J.T).T  # M is symmetric: (M^-1 J^T)^T = J M^-1
 
 
 def velocity_bias(

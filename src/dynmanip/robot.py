@@ -191,6 +191,7 @@ class Robot:
         m = len(self.axes)
         self._axes_list = slice(0, m) if self.axes == tuple(range(m)) else list(self.axes)
         self._zeros = np.zeros(self.n)
+        self._lower = np.tril_indices(self.n, -1)  # crba fills the upper triangle only
         self._lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
     # ------------------------------------------------------------------ builders
@@ -393,8 +394,8 @@ class Robot:
         x = data.oMf[fid].translation[axes].copy()
         J6 = pin.computeFrameJacobian(model, data, q, fid, self._lwa).reshape(6, self.n)
         J = J6[:3][axes].copy()  # reshaped: a one-joint arm gets a (6,) vector from pinocchio
-        M = pin.crba(model, data, q)
-        M = np.triu(M) + np.triu(M, 1).T
+        M = np.array(pin.crba(model, data, q))
+        M[self._lower] = M.T[self._lower]  # = np.triu(M) + np.triu(M, 1).T, a fifth of the cost
         G = np.array(pin.computeGeneralizedGravity(model, data, q))
         C = np.array(pin.nonLinearEffects(model, data, q, qd)) - G
         return M, C, G, J, jdq, x
