@@ -92,8 +92,8 @@ def _polytope_from_map(JMinv, lo, hi, bias, svd=None) -> AccelerationPolytope:
     ``svd`` may pass ``np.linalg.svd(JMinv * (hi - lo) / 2)`` when the caller
     has it already (the ellipsoid uses the same matrix).
     """
-    z = _zonotope(JMinv * (0.5 * (hi - lo)), bias + JMinv @ (0.5 * (lo + hi)), svd=svd)
-    return AccelerationPolytope(**{f: getattr(z, f) for f in z.__dataclass_fields__})
+    gens, center = JMinv * (0.5 * (hi - lo)), bias + JMinv @ (0.5 * (lo + hi))
+    return _zonotope(gens, center, svd=svd, cls=AccelerationPolytope)
 
 
 def distance_to_polytope(polytope: Zonotope, point: ArrayLike | None = None) -> float:

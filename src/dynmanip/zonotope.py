@@ -151,43 +151,53 @@ def zonotope(generators: ArrayLike, center: ArrayLike | None = None) -> Zonotope
 
 
 def _zonotope(
-    G: NDArray[np.float64], c: NDArray[np.float64], *, with_vertices: bool = True, svd=None
+    G: NDArray[np.float64],
+    c: NDArray[np.float64],
+    *,
+    with_vertices: bool = True,
+    svd=None,
+    norms: NDArray[np.float64] | None = None,
+    cls: type[Zonotope] = Zonotope,
 ) -> Zonotope:
     """:func:`zonotope` on validated input.
 
     Without vertices (an empty (0, m) array, no faces) when only the facets
     are wanted, as in dynmanip.batch; ``svd`` may pass ``np.linalg.svd(G)``
-    when the caller has computed it already.
+    (only its ``U`` and ``s`` are used) and ``norms`` the column norms of G
+    when the caller has computed them already; ``cls`` is the class of the
+    result (a subclass of :class:`Zonotope` with the same fields).
     """
     m = G.shape[0]
-    scale = _scale(G)
+    if norms is None:
+        norms = _column_norms(G)  # = np.linalg.norm(G, axis=0), bit for bit
+    scale = float(norms.max()) if norms.size else 0.0  # = _scale(G)
     tol = RANK_RTOL * scale
     if scale == 0.0:
         rank = 0
-        basis = np.zeros((m, 0))
-        complement = np.eye(m)
     else:
         U, s, _ = np.linalg.svd(G) if svd is None else svd
-        rank = int(np.sum(s > RANK_RTOL * s[0]))
-        if rank == m:
-            basis, complement = np.eye(m), np.zeros((m, 0))
-        else:
-            basis, complement = U[:, :rank], U[:, rank:]
+        sv = s.tolist()
+        threshold = RANK_RTOL * sv[0]
+        rank = sum(v > threshold for v in sv)
 
     if rank == m:  # basis = I: the products with it below would change nothing
-        verts_l, normals, offsets_l, faces = _full_rank(G, tol, with_vertices)
+        verts_l, normals, offsets_l, faces = _full_rank(G, tol, with_vertices, norms)
         vertices = c + verts_l if with_vertices else np.zeros((0, m))
+        offsets = offsets_l + normals @ c
     else:
+        if rank == 0:
+            basis, complement = np.zeros((m, 0)), np.eye(m)
+        else:
+            basis, complement = U[:, :rank], U[:, rank:]
         verts_l, normals_l, offsets_l, faces = _full_rank(basis.T @ G, tol, with_vertices)
         vertices = c + verts_l @ basis.T if with_vertices else np.zeros((0, m))
         normals = normals_l @ basis.T
-    offsets = offsets_l + normals @ c
-    if complement.shape[1]:
+        offsets = offsets_l + normals @ c
         w = complement.T
         normals = np.vstack([normals, w, -w])
         offsets = np.concatenate([offsets, w @ c, -(w @ c)])
         faces = []
-    return Zonotope(
+    return cls(
         center=c,
         generators=G,
         vertices=vertices,
@@ -198,11 +208,12 @@ def _zonotope(
     )
 
 
-def _full_rank(G: NDArray[np.float64], tol: float, with_vertices: bool = True):
+def _full_rank(G: NDArray[np.float64], tol: float, with_vertices: bool = True, norms=None):
     """Vertices, normals, offsets (about the origin) and faces of a full-rank zonotope.
 
     Without vertices, the 3-D case skips the facet polygons (vertices and
-    faces come back empty); 1-D and 2-D cost nothing extra and are returned whole.
+    faces come back empty); 1-D and 2-D cost nothing extra and are returned
+    whole.  ``norms`` may pass the column norms of G.
     """
     r = G.shape[0]
     if r == 0:
@@ -211,12 +222,12 @@ def _full_rank(G: NDArray[np.float64], tol: float, with_vertices: bool = True):
         h = float(np.abs(G).sum())
         return np.array([[-h], [h]]), np.array([[-1.0], [1.0]]), np.array([h, h]), []
     if r == 2:
-        fast = _polygon_generic(G, tol)
+        fast = _polygon_generic(G, tol, norms)
         verts, normals, offsets = fast if fast is not None else _polygon(G, tol)
         return verts, normals, offsets, []
     if not with_vertices:
         return _zonohedron(G, tol, with_vertices=False)
-    fast = _zonohedron_generic(G, tol)
+    fast = _zonohedron_generic(G, tol, norms)
     return fast if fast is not None else _zonohedron(G, tol)
 
 
@@ -566,48 +577,85 @@ def _zonohedron_facets(H, units, norms, tol, ok) -> GenericFacets:
     )
 
 
-def _unit_columns(G: NDArray[np.float64], tol: float):
+def _unit_columns(G: NDArray[np.float64], tol: float, norms=None):
     """Norms, canonically oriented unit columns and the orientation signs of a (m, k) G;
     None when a column is zero or two are parallel (the cases _merge_parallel changes)."""
-    norms = np.sqrt((G * G).sum(axis=0))
+    if norms is None:
+        norms = _column_norms(G)
     if norms.min() <= tol:
         return None
     units = G / norms
     k = G.shape[1]
-    lead = np.argmax(np.abs(units) > RANK_RTOL, axis=0)  # first clearly non-zero component
-    sign = np.copysign(1.0, units[lead, np.arange(k)])
+    ar = _arange(k)
+    lead = (np.abs(units) > RANK_RTOL).argmax(axis=0)  # first clearly non-zero component
+    sign = np.copysign(1.0, units[lead, ar])
     units *= sign
-    ii, jj = _pairs(k)
-    cos = np.abs((units.T @ units)[ii, jj])
-    if cos.size and cos.max() > _PARALLEL_COS:
-        cand = cos > _PARALLEL_COS
-        if _same_direction(units[:, ii[cand]].T, units[:, jj[cand]].T).any():
-            return None
+    if _has_parallel_pair(units, k):
+        return None
     return norms, units, sign
 
 
-def _polygon_generic(G: NDArray[np.float64], tol: float):
+def _has_parallel_pair(units: NDArray[np.float64], k: int) -> bool:
+    """Whether two of the (m, k) canonically oriented unit columns count as parallel."""
+    if k < 2:
+        return False
+    cos = np.abs((units.T @ units).take(_pair_flat(k)))  # |cos| of each pair, triu order
+    if cos.max() <= _PARALLEL_COS:
+        return False
+    ii, jj = _pairs(k)
+    cand = cos > _PARALLEL_COS
+    return bool(_same_direction(units[:, ii[cand]].T, units[:, jj[cand]].T).any())
+
+
+@functools.lru_cache(maxsize=64)
+def _arange(k: int) -> NDArray[np.intp]:
+    ar = np.arange(k)
+    ar.setflags(write=False)
+    return ar
+
+
+@functools.lru_cache(maxsize=64)
+def _pair_flat(k: int) -> NDArray[np.intp]:
+    """Flat indices of the pairs (i < j) into a (k, k) array, numpy.triu_indices order."""
+    ii, jj = _pairs(k)
+    flat = ii * k + jj
+    flat.setflags(write=False)
+    return flat
+
+
+def _polygon_generic(G: NDArray[np.float64], tol: float, norms=None):
     """:func:`_polygon` for a generic (2, k) G without loops; None if not generic.
 
     One state of :func:`generic_facets` written for a single matrix (fewer
     numpy calls), plus the vertices.
     """
-    if _unit_columns(G, tol) is None:
+    if norms is None:
+        norms = _column_norms(G)
+    if norms.min() <= tol:
         return None
+    k = G.shape[1]
+    # Parallel columns are parallel whatever their orientation: orient them
+    # canonically (as _unit_columns does) only when the cheap test is inconclusive.
+    if k > 1:
+        units = G / norms
+        cos = np.abs((units.T @ units).take(_pair_flat(k)))
+        if cos.max() > _PARALLEL_COS and _unit_columns(G, tol, norms) is None:
+            return None
     y, x = G[1], G[0]
     flip = (y < -tol) | ((np.abs(y) <= tol) & (x < 0))
     H = np.where(flip, -G, G)
     H = H[:, np.argsort(np.arctan2(H[1], H[0]))]
-    k = H.shape[1]
-    edges = np.empty((2, 2 * k))
-    edges[:, :k] = 2 * H
-    edges[:, k:] = -edges[:, :k]
-    direc = edges / np.sqrt(np.sum(edges * edges, axis=0))
-    normals = np.column_stack([direc[1], -direc[0]])
+    half = 2 * H  # the edges +2h; the edges -2h follow them
+    edges = np.concatenate([half, -half], axis=1)
+    direc = half / np.sqrt((half * half).sum(axis=0))  # = the first k of edges / |edges|
+    normals = np.empty((2 * k, 2))
+    normals[:k, 0] = direc[1]  # edge direction turned -90 deg
+    normals[:k, 1] = -direc[0]
+    normals[k:] = -normals[:k]
     offsets = np.abs(normals[:k] @ H).sum(axis=1)
     verts = np.empty((2 * k, 2))
     verts[0] = -H.sum(axis=1)
-    verts[1:] = verts[0] + np.cumsum(edges.T, axis=0)[:-1]
+    verts[1:] = verts[0] + edges.T[:-1].cumsum(axis=0)
     return verts, normals, np.concatenate([offsets, offsets])
 
 
@@ -638,7 +686,39 @@ def _corner_keys(k: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
 _FACE_SIGN = np.array([[1], [-1]], dtype=np.int64)
 
 
-def _zonohedron_generic(G: NDArray[np.float64], tol: float):
+@functools.lru_cache(maxsize=32)
+def _zonohedron_tables(k: int):
+    """Index tables of :func:`_zonohedron_generic` for k generators (read-only arrays).
+
+    * ``cross`` (4, 3, P): flat indices into the (3, k) unit columns giving
+      ``a[[1, 2, 0]], b[[2, 0, 1]], a[[2, 0, 1]], b[[1, 2, 0]]`` for the pairs
+      ``a = u_i, b = u_j`` (i < j), so that ``X[0] X[1] - X[2] X[3]`` is the
+      arithmetic of ``np.cross(a, b)``;
+    * ``own_sign`` (P, k): -1 at each plane's own two generators, +1 elsewhere;
+    * ``off`` (P, k) bool and ``off_f`` (P, k) float: the other generators;
+    * ``signs`` (2^k, k): the sign vector (+-1) of each corner key, for k <= 12.
+    """
+    ii, jj = _pairs(k)
+    P = ii.size
+    rot1 = np.array([1, 2, 0])[:, None] * k
+    rot2 = np.array([2, 0, 1])[:, None] * k
+    cross = np.stack([rot1 + ii, rot2 + jj, rot2 + ii, rot1 + jj])
+    own = np.zeros((P, k), bool)
+    own[np.arange(P), ii] = True
+    own[np.arange(P), jj] = True
+    own_sign = np.where(own, -1.0, 1.0)
+    off = ~own
+    off_f = off.astype(float)
+    signs = None
+    if k <= 12:
+        signs = ((np.arange(1 << k)[:, None] >> np.arange(k)) & 1) * 2.0 - 1.0
+        signs.setflags(write=False)
+    for arr in (cross, own_sign, off, off_f):
+        arr.setflags(write=False)
+    return cross, own_sign, off, off_f, signs, _arange(8 * P)
+
+
+def _zonohedron_generic(G: NDArray[np.float64], tol: float, norms=None):
     """:func:`_zonohedron` for a generic (3, k) G without loops; None if not generic.
 
     The facets are one state of :func:`generic_facets`, written for a single
@@ -653,49 +733,56 @@ def _zonohedron_generic(G: NDArray[np.float64], tol: float):
     k = G.shape[1]
     if k < 3 or k > 20:  # sign vectors index a table of 2^k entries
         return None
-    unit = _unit_columns(G, tol)
+    unit = _unit_columns(G, tol, norms)
     if unit is None:
         return None
     norms, units, sign = unit
+    cross, own_sign, off, off_f, sign_table, corner_index = _zonohedron_tables(k)
     H = G * sign
-    ii, jj = _pairs(k)
-    P = ii.size
-    a, b = units[:, ii], units[:, jj]
-    c = np.empty((3, P))  # the arithmetic of np.cross
-    c[0] = a[1] * b[2] - a[2] * b[1]
-    c[1] = a[2] * b[0] - a[0] * b[2]
-    c[2] = a[0] * b[1] - a[1] * b[0]
+    X = units.take(cross)
+    c = X[0] * X[1] - X[2] * X[3]  # (3, P): np.cross of the pairs' unit columns
     sin = np.sqrt((c * c).sum(axis=0))
-    if (sin * norms[jj]).min() <= 2 * tol:
+    ii, jj = _pairs(k)
+    if (sin * norms.take(jj)).min() <= 2 * tol:
         return None
     nrm = (c / sin).T  # (P, 3)
     proj = nrm @ H
-    aproj, limit = np.abs(proj), ANGLE_TOL * norms
-    in_plane = aproj <= limit
-    if not np.all(np.count_nonzero(aproj <= 2 * limit, axis=1) == 2):
+    aproj = np.abs(proj)
+    # Generic: each plane holds its own two generators (|n . h| <= ANGLE_TOL |h|,
+    # the facet's in-plane test) and no third within 2 ANGLE_TOL |h| (else
+    # _zonohedron would merge planes).  With r = |n . h| / (ANGLE_TOL |h|) that is
+    # r <= 1 on the own pair and r > 2 elsewhere; asking r < 1 and r > 2 of the
+    # rounded ratio (one reduction) implies both, and sends the borderline
+    # states, one rounding away from the thresholds, to the looping code.
+    if ((aproj / (ANGLE_TOL * norms) - 1.5) * own_sign).min() <= 0.5:
         return None
+    P = ii.size
     normals = np.empty((2 * P, 3))
     normals[0::2] = nrm
     normals[1::2] = -nrm
-    offsets = np.repeat(np.where(in_plane, 0.0, aproj).sum(axis=1), 2)
+    offsets = np.repeat((aproj * off_f).sum(axis=1), 2)  # the in-plane pair contributes 0
 
     pow2, const = _corner_keys(k)
-    base = ((proj > 0) & ~in_plane) @ pow2  # (P,)
+    base = ((proj > 0) & off) @ pow2  # (P,)
     keys = (base[:, None, None] * _FACE_SIGN + const).ravel()  # (8P,) corners, facet order
     # The first corner with each key is a vertex, in order of first appearance.
     T = keys.size
     first = np.full(1 << k, T)
-    np.minimum.at(first, keys, np.arange(T))
+    np.minimum.at(first, keys, corner_index)
     owner = first[keys]  # first corner with the same key
-    is_vertex = owner == np.arange(T)
-    number = np.cumsum(is_vertex) - 1
-    signs = ((keys[is_vertex][:, None] >> np.arange(k)) & 1) * 2.0 - 1.0
+    is_vertex = owner == corner_index
+    number = is_vertex.cumsum() - 1
+    kv = keys[is_vertex]
+    if sign_table is not None:
+        signs = sign_table[kv]
+    else:
+        signs = ((kv[:, None] >> _arange(k)) & 1) * 2.0 - 1.0
     vertices = signs @ H.T
     # _zonohedron merges points closer than merge_tol (max-norm); make sure no two
     # distinct vertices are that close, with room for the round-off of the Gram form.
     sq = np.einsum("ij,ij->i", vertices, vertices)
     gap2 = sq[:, None] + sq[None, :] - 2.0 * (vertices @ vertices.T)
-    np.fill_diagonal(gap2, np.inf)
+    gap2.ravel()[:: gap2.shape[0] + 1] = np.inf  # np.fill_diagonal, without its overhead
     merge_tol = max(tol, 1e-12) * 10
     if gap2.min() <= 3 * (2 * merge_tol) ** 2 + 1e-12 * sq.max():
         return None
