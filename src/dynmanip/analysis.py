@@ -2,20 +2,31 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+import functools
+import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_direction, check_torque_limits, check_vector
-from .capability import (
-    AccelerationPolytope,
-    _polytope_from_map,
-    directional_capability,
-    signed_margin,
+from . import _linalg
+from ._validation import (
+    check_direction,
+    check_matrix,
+    check_square,
+    check_torque_limits,
+    check_vector,
 )
-from .dynamics import DynamicsTerms, dynamics_terms, torque_to_acceleration
-from .ellipsoid import Ellipsoid, _ellipsoid_from_svd
+from .capability import AccelerationPolytope, directional_capability, signed_margin
+from .dynamics import (
+    DynamicsTerms,
+    _check_positive_definite,
+    _check_symmetric,
+    _jminv,
+    dynamics_terms,
+)
+from .ellipsoid import Ellipsoid
+from .zonotope import RANK_RTOL, _column_norms, _zonotope
 
 __all__ = [
     "CapabilityAnalysis",
@@ -143,29 +154,55 @@ def analyze_terms(
     robot : str
         Name recorded in the result.
     """
-    # The same arithmetic as velocity_bias, gravity_bias, acceleration_polytope,
-    # dynamic_manipulability_ellipsoid and acceleration_radius, with J M^-1 solved
-    # once (not five times), one SVD of J M^-1 L shared by the polytope's rank
-    # and both ellipsoids (which differ only in their centres), and J validated
-    # once for the kinematic ellipsoid (= kinematic_ellipsoid(J)).
-    JMinv = torque_to_acceleration(terms.J, terms.M)
-    m, n = JMinv.shape
+    # the checks of torque_to_acceleration, then those of the bias functions
+    M = check_square("M", terms.M)
+    J = check_matrix("J", terms.J, (None, M.shape[0]))
+    _check_symmetric(M)
+    _check_positive_definite(M)
+    m, n = J.shape
     lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
     C = check_vector("C", terms.C, n)
     G = check_vector("G", terms.G, n)
     jdot_qdot = check_vector("jdot_qdot", terms.jdot_qdot, m)
+    return _analysis(terms, J, M, C, G, jdot_qdot, lo, hi, direction, robot)
+
+
+def _analysis(terms, J, M, C, G, jdot_qdot, lo, hi, direction, robot) -> CapabilityAnalysis:
+    """:func:`analyze_terms` on validated arrays (M checked symmetric positive definite)."""
+    # The same arithmetic as velocity_bias, gravity_bias, acceleration_polytope,
+    # dynamic_manipulability_ellipsoid, kinematic_ellipsoid and signed_margin,
+    # with J M^-1 solved once (not five times), one SVD call for both J M^-1 L
+    # (the polytope's rank and both dynamic ellipsoids, which differ only in
+    # their centres) and J (the kinematic ellipsoid), and the column norms of
+    # J M^-1 L shared by the zonotope and the margin's tolerance.
+    JMinv = _jminv(J, M)
+    m, n = JMinv.shape
     x_vel = -JMinv @ C + jdot_qdot
     x_grav = -JMinv @ G
     x_bias = x_vel + x_grav
     offset = JMinv @ (0.5 * (lo + hi))
-    svd = np.linalg.svd(JMinv * (0.5 * (hi - lo)))
-    polytope = _polytope_from_map(JMinv, lo, hi, x_bias, svd=svd)
-    ellipsoid = _ellipsoid_from_svd(svd, x_bias + offset)
+    maps = np.empty((2, n, m)).transpose(0, 2, 1)  # Fortran-ordered maps, like JMinv
+    gens = np.multiply(JMinv, 0.5 * (hi - lo), out=maps[0])
+    maps[1] = J
+    U, s, _ = _linalg.svd(maps)
+    norms = _column_norms(gens)
+    polytope = _zonotope(
+        gens, x_bias + offset, svd=(U[0], s[0], None), norms=norms, cls=AccelerationPolytope
+    )
+    axes, radii = _principal_axes(U, s)
+    ellipsoid = Ellipsoid(center=x_bias + offset, axes=axes[0], radii=radii[0])
     directional = None
     if direction is not None:
         d = check_direction("direction", direction, m)
         directional = DirectionalCapability(d, directional_capability(polytope, d))
-    margin = signed_margin(polytope)
+    margin = None
+    if polytope.rank == m:  # signed_margin(polytope) when zero acceleration is inside
+        slack = float(polytope.offsets.min())
+        scale = float(norms.max()) if norms.size else 0.0
+        if slack > RANK_RTOL * max(1.0, scale, float(np.abs(polytope.center).max())):
+            margin = slack
+    if margin is None:
+        margin = signed_margin(polytope)  # outside or flat: the distance, by least squares
     return CapabilityAnalysis(
         robot=robot,
         terms=terms,
@@ -174,8 +211,8 @@ def analyze_terms(
         x_bias=x_bias,
         polytope=polytope,
         ellipsoid=ellipsoid,
-        ellipsoid_gravity_only=replace(ellipsoid, center=x_grav + offset),
-        kinematic_ellipsoid=_ellipsoid_from_svd(np.linalg.svd(terms.J), np.zeros(m)),
+        ellipsoid_gravity_only=Ellipsoid(center=x_grav + offset, axes=axes[0], radii=radii[0]),
+        kinematic_ellipsoid=Ellipsoid(center=np.zeros(m), axes=axes[1], radii=radii[1]),
         radius=max(0.0, margin),  # = acceleration_radius(polytope)
         margin=margin,
         directional=directional,
@@ -211,13 +248,59 @@ def analyze(
     if qd is None:
         qd = np.zeros(robot.n)
     terms = dynamics_terms(robot, q, qd)
-    return analyze_terms(
-        terms,
-        tau_min=robot.tau_min,
-        tau_max=robot.tau_max,
-        direction=direction,
-        robot=robot.name,
-    )
+    lo, hi = robot.tau_min, robot.tau_max
+    if not hasattr(robot, "_state_terms"):  # any object with the Robot methods
+        return analyze_terms(terms, tau_min=lo, tau_max=hi, direction=direction, robot=robot.name)
+    # A Robot: dynamics_terms checked q, qd and the velocity terms, and M is
+    # symmetric by construction; what is left of analyze_terms' checks is
+    # done cheaply, and where a cheap test fails analyze_terms runs them all
+    # (so the errors are the same).
+    M, J, G = terms.M, terms.J, terms.G
+    n = M.shape[0]
+    if not (math.isfinite(float(M.sum()) + float(J.sum()) + float(G.sum())) and _fine(lo, hi, n)):
+        return analyze_terms(terms, tau_min=lo, tau_max=hi, direction=direction, robot=robot.name)
+    _check_positive_definite(M)
+    return _analysis(terms, J, M, terms.C, G, terms.jdot_qdot, lo, hi, direction, robot.name)
+
+
+def _fine(lo, hi, n: int) -> bool:
+    """Whether ``check_torque_limits(n, tau_min=lo, tau_max=hi)`` would accept ``lo, hi``
+    as they are (finite float64 (n,) arrays with hi > lo); False when unsure."""
+    if not (
+        type(lo) is np.ndarray
+        and type(hi) is np.ndarray
+        and lo.dtype == np.float64
+        and hi.dtype == np.float64
+        and lo.shape == (n,)
+        and hi.shape == (n,)
+    ):
+        return False
+    gap = (hi - lo).tolist()  # inf or nan unless both are finite (or hi - lo overflows)
+    return bool(gap) and min(gap) > 0.0 and math.isfinite(sum(gap))
+
+
+def _principal_axes(U, s):
+    """Axes and radii of :func:`~dynmanip.ellipsoid._ellipsoid_from_svd` for a stack of SVDs.
+
+    ``U`` (N, m, m) and ``s`` (N, p) as from ``np.linalg.svd`` of an (N, m, n)
+    stack; returns axes (N, m, m) (one unit axis per row, largest-magnitude
+    component positive) and radii (N, m) (zero-padded when p < m).
+    """
+    N, m = U.shape[0], U.shape[1]
+    axes = U.transpose(0, 2, 1).copy()
+    rows = axes.reshape(N * m, m)
+    lead = np.abs(rows).argmax(axis=1)
+    rows *= np.sign(rows.ravel().take(lead + _row_starts(N * m, m)))[:, None]
+    radii = np.zeros((N, m))
+    radii[:, : s.shape[1]] = s
+    return axes, radii
+
+
+@functools.lru_cache(maxsize=16)
+def _row_starts(rows: int, width: int):
+    starts = np.arange(rows) * width
+    starts.setflags(write=False)
+    return starts
 
 
 @dataclass(frozen=True)

@@ -136,7 +136,7 @@ def dynamics_terms(robot, q: ArrayLike, qd: ArrayLike) -> DynamicsTerms:
             jdot_qdot=robot.jdot_qdot(q, qd),
             x=robot.position(q),
         )
-    if not (np.all(np.isfinite(terms.C)) and np.all(np.isfinite(terms.jdot_qdot))):
+    if not (np.isfinite(terms.C).all() and np.isfinite(terms.jdot_qdot).all()):
         raise ValueError(f"qd is too large: the velocity terms overflow at qd = {qd.tolist()}")
     return terms
 
