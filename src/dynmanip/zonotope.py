@@ -659,63 +659,60 @@ def _polygon_generic(G: NDArray[np.float64], tol: float, norms=None):
     return verts, normals, np.concatenate([offsets, offsets])
 
 
-@functools.lru_cache(maxsize=64)
-def _corner_keys(k: int) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
-    """Powers of two (k,), and the sign-vector bits that do not depend on the state.
-
-    A facet of the plane of generators (i, j) has the corners ``s_i, s_j`` in
-    the order _zonohedron walks its polygon (CCW from outside): (-,-) (+,-)
-    (+,+) (-,+) on the +n facet and (+,-) (-,-) (-,+) (+,+) on the -n facet.
-    With ``b`` the bits of the off-plane generators with ``n . h > 0``, the
-    keys are ``b + corner`` on the +n facet and ``(all - 2^i - 2^j) - b +
-    corner`` on the -n facet; the second array holds everything but ``+-b``,
-    shape (P, 2, 4).
-    """
-    pow2 = np.int64(1) << np.arange(k, dtype=np.int64)
-    ii, jj = _pairs(k)
-    bi, bj = pow2[ii][:, None], pow2[jj][:, None]
-    plus = bi * np.array([0, 1, 1, 0]) + bj * np.array([0, 0, 1, 1])
-    minus = bi * np.array([1, 0, 0, 1]) + bj * np.array([0, 0, 1, 1])
-    rest = (np.int64(1) << k) - 1 - bi - bj
-    const = np.stack([plus, rest + minus], axis=1)
-    pow2.setflags(write=False)
-    const.setflags(write=False)
-    return pow2, const
-
-
-_FACE_SIGN = np.array([[1], [-1]], dtype=np.int64)
-
-
 @functools.lru_cache(maxsize=32)
 def _zonohedron_tables(k: int):
     """Index tables of :func:`_zonohedron_generic` for k generators (read-only arrays).
 
-    * ``cross`` (4, 3, P): flat indices into the (3, k) unit columns giving
-      ``a[[1, 2, 0]], b[[2, 0, 1]], a[[2, 0, 1]], b[[1, 2, 0]]`` for the pairs
-      ``a = u_i, b = u_j`` (i < j), so that ``X[0] X[1] - X[2] X[3]`` is the
-      arithmetic of ``np.cross(a, b)``;
-    * ``own_sign`` (P, k): -1 at each plane's own two generators, +1 elsewhere;
-    * ``off`` (P, k) bool and ``off_f`` (P, k) float: the other generators;
-    * ``signs`` (2^k, k): the sign vector (+-1) of each corner key, for k <= 12.
+    Rows come in facet order: for each generator pair (i, j), i < j, in
+    ``numpy.triu_indices`` order, the facet with normal ``+n = u_i x u_j`` and
+    then the one with ``-n``; R = 2 P rows for P pairs.
+
+    * ``cross`` (4, R, 3): flat indices into the (3, k) unit columns with
+      ``X[0] X[1] - X[2] X[3]`` equal to ``np.cross(u_i, u_j)`` on the +n rows
+      (``a[[1, 2, 0]] b[[2, 0, 1]] - a[[2, 0, 1]] b[[1, 2, 0]]``) and to exactly
+      its negative on the -n rows (the two products swapped);
+    * ``jj`` (R,): the second generator of each row's pair;
+    * ``own_sign`` (R, k): -1 at each row's own two generators, +1 elsewhere;
+    * ``off`` (R, k) bool and ``off_f`` (R, k) float: the other generators;
+    * ``corner`` (R, 4): the bits of s_i, s_j at the facet's four corners, in
+      the order :func:`_zonohedron` walks them: (-,-) (+,-) (+,+) (-,+) on the
+      +n facet and (+,-) (-,-) (-,+) (+,+) on the -n facet (CCW from outside);
+    * ``signs`` (2^k, k): the sign vector (+-1) of each corner key, for k <= 12;
+    * ``first`` (2^k,): the fill value of the first-corner table;
+    * ``corners`` (4 R,): 0, 1, ... .
     """
     ii, jj = _pairs(k)
     P = ii.size
-    rot1 = np.array([1, 2, 0])[:, None] * k
-    rot2 = np.array([2, 0, 1])[:, None] * k
-    cross = np.stack([rot1 + ii, rot2 + jj, rot2 + ii, rot1 + jj])
+    rot1 = np.array([1, 2, 0]) * k
+    rot2 = np.array([2, 0, 1]) * k
+    a1, b2 = rot1 + ii[:, None], rot2 + jj[:, None]  # (P, 3) each
+    a2, b1 = rot2 + ii[:, None], rot1 + jj[:, None]
+    cross = np.empty((4, P, 2, 3), dtype=np.intp)
+    cross[:, :, 0] = np.stack([a1, b2, a2, b1])
+    cross[:, :, 1] = np.stack([a2, b1, a1, b2])
+    cross = cross.reshape(4, 2 * P, 3)
     own = np.zeros((P, k), bool)
     own[np.arange(P), ii] = True
     own[np.arange(P), jj] = True
+    own = np.repeat(own, 2, axis=0)
     own_sign = np.where(own, -1.0, 1.0)
     off = ~own
     off_f = off.astype(float)
+    pow2 = np.int64(1) << np.arange(k, dtype=np.int64)
+    bi, bj = pow2[ii][:, None], pow2[jj][:, None]
+    corner = np.empty((P, 2, 4), dtype=np.int64)
+    corner[:, 0] = bi * np.array([0, 1, 1, 0]) + bj * np.array([0, 0, 1, 1])
+    corner[:, 1] = bi * np.array([1, 0, 0, 1]) + bj * np.array([0, 0, 1, 1])
+    corner = corner.reshape(2 * P, 4)
     signs = None
     if k <= 12:
         signs = ((np.arange(1 << k)[:, None] >> np.arange(k)) & 1) * 2.0 - 1.0
-        signs.setflags(write=False)
-    for arr in (cross, own_sign, off, off_f):
-        arr.setflags(write=False)
-    return cross, own_sign, off, off_f, signs, _arange(8 * P)
+    first = np.full(1 << k, 8 * P)
+    tables = (cross, np.repeat(jj, 2), own_sign, off, off_f, pow2, corner, signs, first)
+    for arr in tables:
+        if arr is not None:
+            arr.setflags(write=False)
+    return (*tables, _arange(8 * P))
 
 
 def _zonohedron_generic(G: NDArray[np.float64], tol: float, norms=None):
@@ -733,20 +730,27 @@ def _zonohedron_generic(G: NDArray[np.float64], tol: float, norms=None):
     k = G.shape[1]
     if k < 3 or k > 20:  # sign vectors index a table of 2^k entries
         return None
-    unit = _unit_columns(G, tol, norms)
-    if unit is None:
+    if norms is None:
+        norms = _column_norms(G)
+    if norms.min() <= tol:  # a zero generator
         return None
-    norms, units, sign = unit
-    cross, own_sign, off, off_f, sign_table, corner_index = _zonohedron_tables(k)
+    # _unit_columns without its test for parallel generators: two columns that
+    # _merge_parallel would merge (|u_i - u_j| < ANGLE_TOL) have sin < ANGLE_TOL
+    # and fail the sin test below, which returns None just as that test would.
+    units = G / norms
+    sign = np.copysign(1.0, units[(np.abs(units) > RANK_RTOL).argmax(axis=0), _arange(k)])
+    units *= sign  # canonical orientation: first clearly non-zero component positive
     H = G * sign
+    cross, jj, own_sign, off, off_f, pow2, corner, sign_table, first, corner_index = (
+        _zonohedron_tables(k)
+    )
     X = units.take(cross)
-    c = X[0] * X[1] - X[2] * X[3]  # (3, P): np.cross of the pairs' unit columns
-    sin = np.sqrt((c * c).sum(axis=0))
-    ii, jj = _pairs(k)
+    c = X[0] * X[1] - X[2] * X[3]  # (2P, 3): +-np.cross of each pair's unit columns
+    sin = np.sqrt((c * c).sum(axis=1))
     if (sin * norms.take(jj)).min() <= 2 * tol:
         return None
-    nrm = (c / sin).T  # (P, 3)
-    proj = nrm @ H
+    normals = c / sin[:, None]  # (2P, 3), facet order: +n, -n per pair
+    proj = normals @ H
     aproj = np.abs(proj)
     # Generic: each plane holds its own two generators (|n . h| <= ANGLE_TOL |h|,
     # the facet's in-plane test) and no third within 2 ANGLE_TOL |h| (else
@@ -756,18 +760,13 @@ def _zonohedron_generic(G: NDArray[np.float64], tol: float, norms=None):
     # states, one rounding away from the thresholds, to the looping code.
     if ((aproj / (ANGLE_TOL * norms) - 1.5) * own_sign).min() <= 0.5:
         return None
-    P = ii.size
-    normals = np.empty((2 * P, 3))
-    normals[0::2] = nrm
-    normals[1::2] = -nrm
-    offsets = np.repeat((aproj * off_f).sum(axis=1), 2)  # the in-plane pair contributes 0
+    offsets = (aproj * off_f).sum(axis=1)  # the in-plane pair contributes 0
 
-    pow2, const = _corner_keys(k)
-    base = ((proj > 0) & off) @ pow2  # (P,)
-    keys = (base[:, None, None] * _FACE_SIGN + const).ravel()  # (8P,) corners, facet order
+    # Corner keys: the bits of the off-plane generators with n . h > 0, plus the
+    # corner's own two bits (on the -n facet the off-plane bits are the others).
+    keys = (((proj > 0) & off) @ pow2 + corner.T).T.ravel()  # (8P,) corners, facet order
     # The first corner with each key is a vertex, in order of first appearance.
-    T = keys.size
-    first = np.full(1 << k, T)
+    first = first.copy()
     np.minimum.at(first, keys, corner_index)
     owner = first[keys]  # first corner with the same key
     is_vertex = owner == corner_index
@@ -786,5 +785,4 @@ def _zonohedron_generic(G: NDArray[np.float64], tol: float, norms=None):
     merge_tol = max(tol, 1e-12) * 10
     if gap2.min() <= 3 * (2 * merge_tol) ** 2 + 1e-12 * sq.max():
         return None
-    idx = number[owner].reshape(2 * P, 4)
-    return vertices, normals, offsets, list(idx)
+    return vertices, normals, offsets, list(number[owner].reshape(-1, 4))
