@@ -66,6 +66,7 @@ def svd(A: NDArray[np.float64]):
         return np.linalg.svd(A, full_matrices=m > n)
     with np.errstate(invalid="ignore"):  # non-convergence is reported as NaN + "invalid"
         U, s, Vt = gufunc(A)
-    if s.size and np.isnan(s).any():  # pragma: no cover - LAPACK did not converge
+    total = float(s.sum())  # NaN where LAPACK did not converge (the input is finite)
+    if total != total:  # pragma: no cover
         return np.linalg.svd(A)  # raises LinAlgError, as np.linalg.svd does
     return U, s, Vt

@@ -26,7 +26,7 @@ from .dynamics import (
     dynamics_terms,
 )
 from .ellipsoid import Ellipsoid
-from .zonotope import RANK_RTOL, _column_norms, _zonotope
+from .zonotope import RANK_RTOL, _zonotope
 
 __all__ = [
     "CapabilityAnalysis",
@@ -185,7 +185,7 @@ def _analysis(terms, J, M, C, G, jdot_qdot, lo, hi, direction, robot) -> Capabil
     gens = np.multiply(JMinv, 0.5 * (hi - lo), out=maps[0])
     maps[1] = J
     U, s, _ = _linalg.svd(maps)
-    norms = _column_norms(gens)
+    norms = np.sqrt((gens * gens).sum(axis=0))  # = _column_norms(gens)
     polytope = _zonotope(
         gens, x_bias + offset, svd=(U[0], s[0], None), norms=norms, cls=AccelerationPolytope
     )
@@ -257,7 +257,8 @@ def analyze(
     # (so the errors are the same).
     M, J, G = terms.M, terms.J, terms.G
     n = M.shape[0]
-    if not (math.isfinite(float(M.sum()) + float(J.sum()) + float(G.sum())) and _fine(lo, hi, n)):
+    finite = np.isfinite(M).all() and np.isfinite(J).all() and np.isfinite(G).all()
+    if not (finite and _fine(lo, hi, n)):
         return analyze_terms(terms, tau_min=lo, tau_max=hi, direction=direction, robot=robot.name)
     _check_positive_definite(M)
     return _analysis(terms, J, M, terms.C, G, terms.jdot_qdot, lo, hi, direction, robot.name)
@@ -275,8 +276,9 @@ def _fine(lo, hi, n: int) -> bool:
         and hi.shape == (n,)
     ):
         return False
-    gap = (hi - lo).tolist()  # inf or nan unless both are finite (or hi - lo overflows)
-    return bool(gap) and min(gap) > 0.0 and math.isfinite(sum(gap))
+    lows, highs = lo.tolist(), hi.tolist()  # Python floats: no numpy warnings on inf or nan
+    finite = math.isfinite(sum(lows) + sum(highs))  # (or an overflow: then unsure)
+    return n > 0 and finite and all(map(float.__lt__, lows, highs))
 
 
 def _principal_axes(U, s):

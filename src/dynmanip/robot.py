@@ -390,8 +390,7 @@ class Robot:
         # Classical acceleration first: the calls below overwrite data.v and data.a.
         pin.forwardKinematics(model, data, q, qd, self._zeros)
         jdq = pin.getFrameClassicalAcceleration(model, data, fid, self._lwa).linear[axes].copy()
-        pin.updateFramePlacement(model, data, fid)
-        x = data.oMf[fid].translation[axes].copy()
+        x = pin.updateFramePlacement(model, data, fid).translation[axes].copy()  # = data.oMf[fid]
         J6 = pin.computeFrameJacobian(model, data, q, fid, self._lwa).reshape(6, self.n)
         J = J6[:3][axes].copy()  # reshaped: a one-joint arm gets a (6,) vector from pinocchio
         M = np.array(pin.crba(model, data, q))
