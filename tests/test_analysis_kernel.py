@@ -231,3 +231,36 @@ def test_mass_matrix_checks_keep_their_thresholds(rng):
                 _check_positive_definite(M)
     with pytest.raises(ValueError, match="M must be positive definite"):
         _check_positive_definite(np.array([[1.0, 2.0], [2.0, 1.0]]))
+
+
+@pytest.mark.parametrize("eps", [1e-2, 1e-4, 1e-6, 3e-7, 1e-7, 3e-8])
+def test_zonohedron_vertex_gap_bound_implies_the_gram_test(eps):
+    """The loop-free zonohedron skips its Gram-form vertex-gap test when a cheap
+    bound proves it passes; whenever it returns, that test must pass, and the
+    result must be the looping code's.  A short generator (eps times the
+    largest) puts vertices 2 |h| apart: below about 1e-6 the Gram-form test is
+    what sends the state to the looping code."""
+    zmod = importlib.import_module("dynmanip.zonotope")
+    rng = np.random.default_rng(int(-np.log10(eps) * 10))
+    returned = 0
+    for _ in range(30):
+        k = int(rng.integers(3, 8))
+        G = rng.normal(size=(3, k)) * rng.uniform(0.1, 100.0)
+        G[:, int(rng.integers(k))] *= eps
+        tol = zmod.RANK_RTOL * zmod._scale(G)
+        fast = zmod._zonohedron_generic(G, tol)
+        if fast is None:
+            continue
+        returned += 1
+        V = fast[0]
+        sq = np.einsum("ij,ij->i", V, V)
+        gap2 = sq[:, None] + sq[None, :] - 2.0 * (V @ V.T)
+        np.fill_diagonal(gap2, np.inf)
+        merge_tol = max(tol, 1e-12) * 10
+        assert gap2.min() > 3 * (2 * merge_tol) ** 2 + 1e-12 * sq.max()
+        slow = zmod._zonohedron(G, tol)
+        for a, b in zip(fast[:3], slow[:3]):
+            np.testing.assert_allclose(a, b, atol=1e-12 * zmod._scale(G), rtol=0)
+        assert [f.tolist() for f in fast[3]] == [f.tolist() for f in slow[3]]
+    if eps >= 1e-4:
+        assert returned >= 20  # the loop-free path is taken for these

@@ -673,6 +673,7 @@ def _zonohedron_tables(k: int):
       its negative on the -n rows (the two products swapped);
     * ``jj`` (R,): the second generator of each row's pair;
     * ``own_sign`` (R, k): -1 at each row's own two generators, +1 elsewhere;
+    * ``own_inf`` (R, k): inf at each row's own two generators, 0 elsewhere;
     * ``off`` (R, k) bool and ``off_f`` (R, k) float: the other generators;
     * ``corner`` (R, 4): the bits of s_i, s_j at the facet's four corners, in
       the order :func:`_zonohedron` walks them: (-,-) (+,-) (+,+) (-,+) on the
@@ -696,6 +697,7 @@ def _zonohedron_tables(k: int):
     own[np.arange(P), jj] = True
     own = np.repeat(own, 2, axis=0)
     own_sign = np.where(own, -1.0, 1.0)
+    own_inf = np.where(own, np.inf, 0.0)
     off = ~own
     off_f = off.astype(float)
     pow2 = np.int64(1) << np.arange(k, dtype=np.int64)
@@ -708,7 +710,7 @@ def _zonohedron_tables(k: int):
     if k <= 12:
         signs = ((np.arange(1 << k)[:, None] >> np.arange(k)) & 1) * 2.0 - 1.0
     first = np.full(1 << k, 8 * P)
-    tables = (cross, np.repeat(jj, 2), own_sign, off, off_f, pow2, corner, signs, first)
+    tables = (cross, np.repeat(jj, 2), own_sign, own_inf, off, off_f, pow2, corner, signs, first)
     for arr in tables:
         if arr is not None:
             arr.setflags(write=False)
@@ -741,7 +743,7 @@ def _zonohedron_generic(G: NDArray[np.float64], tol: float, norms=None):
     sign = np.copysign(1.0, units[(np.abs(units) > RANK_RTOL).argmax(axis=0), _arange(k)])
     units *= sign  # canonical orientation: first clearly non-zero component positive
     H = G * sign
-    cross, jj, own_sign, off, off_f, pow2, corner, sign_table, first, corner_index = (
+    cross, jj, own_sign, own_inf, off, off_f, pow2, corner, sign_table, first, corner_index = (
         _zonohedron_tables(k)
     )
     X = units.take(cross)
@@ -778,11 +780,20 @@ def _zonohedron_generic(G: NDArray[np.float64], tol: float, norms=None):
         signs = ((kv[:, None] >> _arange(k)) & 1) * 2.0 - 1.0
     vertices = signs @ H.T
     # _zonohedron merges points closer than merge_tol (max-norm); make sure no two
-    # distinct vertices are that close, with room for the round-off of the Gram form.
-    sq = np.einsum("ij,ij->i", vertices, vertices)
-    gap2 = sq[:, None] + sq[None, :] - 2.0 * (vertices @ vertices.T)
-    gap2.ravel()[:: gap2.shape[0] + 1] = np.inf  # np.fill_diagonal, without its overhead
+    # distinct vertices are that close, with room for the round-off of the Gram form:
+    # the test below, or a cheap bound that implies it.  Two distinct vertices a, b
+    # differ in their sign vectors; some facet f through a does not hold b (else b
+    # would be a's point with a's signs), so b flips an off-plane generator of f and
+    # n_f . (a - b) >= 2 delta - 4 max |n_f . h_own|, delta the smallest off-plane
+    # |n . h|, and |n . h_own| < ANGLE_TOL |h| by the generic-position test.
     merge_tol = max(tol, 1e-12) * 10
-    if gap2.min() <= 3 * (2 * merge_tol) ** 2 + 1e-12 * sq.max():
-        return None
+    spread = float(norms.sum())  # >= |v| for every vertex v
+    bound = 3 * (2 * merge_tol) ** 2 + 1e-12 * spread * spread  # >= the test's threshold
+    apart = 2 * float((aproj + own_inf).min()) - 4 * ANGLE_TOL * spread
+    if apart <= 0 or apart * apart <= 4 * bound:  # inconclusive (a factor 4 for round-off)
+        sq = np.einsum("ij,ij->i", vertices, vertices)
+        gap2 = sq[:, None] + sq[None, :] - 2.0 * (vertices @ vertices.T)
+        gap2.ravel()[:: gap2.shape[0] + 1] = np.inf  # np.fill_diagonal, without its overhead
+        if gap2.min() <= 3 * (2 * merge_tol) ** 2 + 1e-12 * sq.max():
+            return None
     return vertices, normals, offsets, list(number[owner].reshape(-1, 4))
