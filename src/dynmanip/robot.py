@@ -191,6 +191,7 @@ class Robot:
         m = len(self.axes)
         self._axes_list = slice(0, m) if self.axes == tuple(range(m)) else list(self.axes)
         self._zeros = np.zeros(self.n)
+        self._lower = np.tril_indices(self.n, -1)  # crba fills the upper triangle only
         self._lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
     # ------------------------------------------------------------------ builders
@@ -329,7 +330,8 @@ class Robot:
         J6 = pin.computeFrameJacobian(
             self._model, self._data, q, self._frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         )
-        return np.array(J6[:3])[list(self.axes)]
+        # pinocchio returns a (6,) vector, not a (6, 1) matrix, for a one-joint arm
+        return np.array(J6).reshape(6, self.n)[:3][list(self.axes)]
 
     def jdot_qdot(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
         """Classical acceleration of the end-effector at zero joint acceleration, shape (m,).
@@ -388,11 +390,11 @@ class Robot:
         # Classical acceleration first: the calls below overwrite data.v and data.a.
         pin.forwardKinematics(model, data, q, qd, self._zeros)
         jdq = pin.getFrameClassicalAcceleration(model, data, fid, self._lwa).linear[axes].copy()
-        pin.updateFramePlacement(model, data, fid)
-        x = data.oMf[fid].translation[axes].copy()
-        J = pin.computeFrameJacobian(model, data, q, fid, self._lwa)[:3][axes].copy()
-        M = pin.crba(model, data, q)
-        M = np.triu(M) + np.triu(M, 1).T
+        x = pin.updateFramePlacement(model, data, fid).translation[axes].copy()  # = data.oMf[fid]
+        J6 = pin.computeFrameJacobian(model, data, q, fid, self._lwa).reshape(6, self.n)
+        J = J6[:3][axes].copy()  # reshaped: a one-joint arm gets a (6,) vector from pinocchio
+        M = np.array(pin.crba(model, data, q))
+        M[self._lower] = M.T[self._lower]  # = np.triu(M) + np.triu(M, 1).T, a fifth of the cost
         G = np.array(pin.computeGeneralizedGravity(model, data, q))
         C = np.array(pin.nonLinearEffects(model, data, q, qd)) - G
         return M, C, G, J, jdq, x
@@ -438,7 +440,7 @@ class Robot:
             jdq[i] = classical(model, data, fid, lwa).linear[axes]
             place(model, data, fid)
             x[i] = oMf[fid].translation[axes]
-            J[i] = jac(model, data, q, fid, lwa)[:3][axes]
+            J[i] = jac(model, data, q, fid, lwa).reshape(6, n)[:3][axes]  # (6,) when n = 1
             M[i] = crba(model, data, q)
             G[i] = grav(model, data, q)
             C[i] = nle(model, data, q, qd)
