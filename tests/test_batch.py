@@ -202,7 +202,9 @@ def _random_generators(rng, m, k, case):
 @pytest.mark.parametrize("case", ["generic", "parallel", "coplanar", "zero"])
 def test_generic_path_equals_looping_path(m, case):
     """zonotope() takes the loop-free path where it can; it must agree with the loops."""
-    rng = np.random.default_rng(hash((m, case)) % 2**32)
+    # A fixed seed per case (str hashes are salted per run, so hash() would not be one).
+    cases = ["generic", "parallel", "coplanar", "zero"]
+    rng = np.random.default_rng(1000 * m + cases.index(case))
     used_fast = 0
     for _ in range(40):
         k = int(rng.integers(m, 8))
