@@ -30,9 +30,19 @@ def test_grid_covers_the_joint_ranges():
     spec = sweep_spec(arm, grid=3, speed=0.5, direction=[1, 1, 1], chunk_size=4)
     ids, Q, QD = _all_states(spec)
     assert spec.count == 27 and ids.tolist() == list(range(27))
-    assert sorted(set(Q[:, 0].round(12))) == pytest.approx([-np.pi, 0.0, np.pi])
+    # Cell centres of [-pi, pi] split in 3: the limits themselves are not sampled.
+    assert sorted(set(Q[:, 0].round(12))) == pytest.approx([-2 * np.pi / 3, 0.0, 2 * np.pi / 3])
     assert len({tuple(r) for r in Q.round(12)}) == 27
     np.testing.assert_allclose(QD, 0.5 / np.sqrt(3))
+
+
+def test_grid_on_ur5_gives_distinct_poses():
+    """Regression: an end-inclusive grid put -2 pi and 2 pi on the same pose, so a UR5
+    grid of 3 had only 2 distinct poses mod 2 pi (and every point on a singularity)."""
+    spec = sweep_spec(load_robot("ur5"), grid=3, speed=1.0)
+    _, Q, _ = _all_states(spec)
+    wrapped = np.mod(Q + np.pi, 2 * np.pi).round(9)
+    assert len({tuple(r) for r in wrapped}) == 3**6
 
 
 def test_samples_lie_within_limits_and_depend_only_on_seed_and_chunk():

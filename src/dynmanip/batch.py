@@ -47,7 +47,7 @@ one chunk's result at a time for inputs that do not fit in memory at all.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -144,14 +144,28 @@ class BatchAnalysis:
     def __len__(self) -> int:
         return int(self.q.shape[0])
 
-    def columns(self) -> dict[str, NDArray]:
-        """Per-state columns for a CSV: name -> (N,) array (q, qd, x, biases, r*, margin, ...)."""
+    def columns(self, axis_names: Sequence[str] | None = None) -> dict[str, NDArray]:
+        """Per-state columns for a CSV: name -> (N,) array (q, qd, x, biases, r*, margin, ...).
+
+        Parameters
+        ----------
+        axis_names : sequence of str, optional
+            Names of the task axes, e.g. ``["x", "z"]`` for a robot with
+            ``axes == (0, 2)`` (``["xyz"[a] for a in robot.axes]``).  By default
+            "x", "y", "z" in order for m <= 3, else 1..m.
+        """
         cols: dict[str, NDArray] = {}
         for j in range(self.q.shape[1]):
             cols[f"q{j + 1}"] = self.q[:, j]
         for j in range(self.qd.shape[1]):
             cols[f"qd{j + 1}"] = self.qd[:, j]
-        axes = "xyz"[: self.x.shape[1]] if self.x.shape[1] <= 3 else None
+        m = self.x.shape[1]
+        if axis_names is not None:
+            if len(axis_names) != m:
+                raise ValueError(f"axis_names must have {m} entries, got {list(axis_names)}")
+            axes = list(axis_names)
+        else:
+            axes = "xyz"[:m] if m <= 3 else None
         for name in ("x", "x_vel", "x_grav", "x_bias"):
             arr = getattr(self, name)
             for j in range(arr.shape[1]):
@@ -294,6 +308,53 @@ def _concatenate(parts: list[BatchAnalysis]) -> BatchAnalysis:
     return BatchAnalysis(**fields)
 
 
+def _check_batch_terms(terms: BatchTerms) -> None:
+    """Finite terms and symmetric positive definite mass matrices, or a ValueError naming the state.
+
+    The single-state path checks the same (:func:`dynmanip.dynamics.torque_to_acceleration`,
+    :func:`dynmanip.dynamics.dynamics_terms`); here it is one vectorized pass per chunk.
+    """
+    if len(terms) == 0:
+        return
+    for name in ("M", "C", "G", "J", "jdot_qdot"):
+        arr = getattr(terms, name)
+        bad = ~np.isfinite(arr.reshape(arr.shape[0], -1)).all(axis=1)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            hint = (
+                " (qd too large: the velocity terms overflow)" if name in ("C", "jdot_qdot") else ""
+            )
+            raise ValueError(f"state {i}: {name} is not finite{hint}")
+    M = terms.M
+    scale = np.maximum(1.0, np.abs(M).max(axis=(1, 2)))
+    asym = np.abs(M - np.swapaxes(M, 1, 2)).max(axis=(1, 2)) > 1e-9 * scale
+    if asym.any():
+        raise ValueError(f"state {int(np.flatnonzero(asym)[0])}: M must be symmetric")
+    with np.errstate(invalid="ignore"):
+        try:
+            diag = np.diagonal(np.linalg.cholesky(M), axis1=1, axis2=2)
+        except np.linalg.LinAlgError:  # numpy raises for the whole stack
+            diag = None
+    if (
+        diag is None
+        or np.any(~np.isfinite(diag))
+        or np.any(diag.min(axis=1) <= 1e-7 * diag.max(axis=1))
+    ):
+        bad = [i for i in range(M.shape[0]) if not _spd(M[i])]
+        raise ValueError(
+            f"state {bad[0] if bad else 0}: M must be positive definite; a singular mass matrix "
+            "usually means a moving link without mass or inertia"
+        )
+
+
+def _spd(M: NDArray[np.float64]) -> bool:
+    try:
+        d = np.diag(np.linalg.cholesky(M))
+    except np.linalg.LinAlgError:
+        return False
+    return bool(d.min() > 1e-7 * d.max())
+
+
 def analyze_terms_batch(
     terms: BatchTerms,
     *,
@@ -323,6 +384,7 @@ def analyze_terms_batch(
     d = None if direction is None else check_direction("direction", direction, m)
     half, mid = 0.5 * (hi - lo), 0.5 * (lo + hi)
 
+    _check_batch_terms(terms)
     JMinv = np.swapaxes(np.linalg.solve(M, np.swapaxes(J, 1, 2)), 1, 2)  # (N, m, n)
     x_vel = terms.jdot_qdot - (JMinv @ terms.C[:, :, None])[:, :, 0]
     x_grav = -(JMinv @ terms.G[:, :, None])[:, :, 0]
@@ -382,7 +444,7 @@ def analyze_terms_batch(
         x_grav=x_grav,
         x_bias=x_bias,
         center=center,
-        radius=np.maximum(0.0, margin),
+        radius=np.maximum(margin, 0.0) + 0.0,  # + 0.0: no -0.0 on the boundary
         margin=margin,
         direction=d,
         directional=directional,

@@ -53,7 +53,9 @@ class SweepSpec:
     q_low, q_high : tuple of float
         Range of each joint (the joint limits, or +-pi where there are none).
     grid : int or None
-        Points per joint of a grid (``grid ** n`` states), or None to sample.
+        Points per joint of a cell-centred grid (``grid ** n`` states: the centres
+        of ``grid`` equal cells of each range, so the limits themselves are not
+        sampled), or None to sample.
     samples : int
         Number of uniform samples (when ``grid`` is None).
     seed : int
@@ -100,9 +102,11 @@ class SweepSpec:
         lo, hi = np.array(self.q_low), np.array(self.q_high)
         rng = np.random.default_rng([self.seed, index])
         if self.grid is not None:
+            # Cell-centred points: K points split each range into K equal cells and sit at
+            # their centres.  Including both ends would put the UR arms' +-2 pi limits on the
+            # same pose and every point on a multiple of pi (an exact singularity).
             digits = np.array(np.unravel_index(ids, (self.grid,) * self.n)).T
-            frac = digits / (self.grid - 1) if self.grid > 1 else np.full(digits.shape, 0.5)
-            Q = lo + frac * (hi - lo)
+            Q = lo + (digits + 0.5) / self.grid * (hi - lo)
         else:
             Q = rng.uniform(lo, hi, (ids.size, self.n))
         if self.direction is not None:
@@ -252,7 +256,7 @@ class SweepResult:
         return {
             "robot": self.robot,
             "states": s.count,
-            "mode": "grid" if s.grid is not None else "samples",
+            "mode": "grid (cell-centred)" if s.grid is not None else "samples",
             "grid": s.grid,
             "samples": None if s.grid is not None else s.samples,
             "seed": s.seed,
@@ -384,7 +388,8 @@ def sweep(
     ----------
     robot : Robot
     grid : int, optional
-        Points per joint of a grid over the joint ranges (``grid ** n`` states).
+        Points per joint of a cell-centred grid over the joint ranges (``grid ** n``
+        states at the centres of equal cells; the limits themselves are not sampled).
     samples : int, optional
         Number of uniform samples within the joint ranges (give grid or samples).
     seed : int, default 0

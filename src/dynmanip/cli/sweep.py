@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -72,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from ..report import write_csv, write_json
-    from ..sweep import sweep
+    from ..sweep import sweep, sweep_spec
 
     robot = robot_from_args(args)
     if args.direction is not None and args.direction.size != robot.n:
@@ -80,6 +81,22 @@ def run(args: argparse.Namespace) -> int:
             f"--direction must have {robot.n} entries (joint space of {robot.name}), "
             f"got {args.direction.size}"
         )
+    # Validate everything before any side effect (folder, progress bar, cluster).
+    sweep_spec(
+        robot,
+        grid=args.grid,
+        samples=args.samples,
+        seed=args.seed,
+        speed=args.speed,
+        direction=args.direction,
+        chunk_size=args.chunk_size,
+    )
+    if args.bins < 1:
+        raise CLIError(f"--bins must be a positive integer, got {args.bins}")
+    if args.worst < 0:
+        raise CLIError(f"--worst must be a non-negative integer, got {args.worst}")
+    if args.r_max is not None and not (math.isfinite(args.r_max) and args.r_max > 0):
+        raise CLIError(f"--r-max must be a positive number, got {args.r_max}")
     args.out.mkdir(parents=True, exist_ok=True)
     client = cluster = None
     if args.workers is not None or args.scheduler is not None:
@@ -89,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
         bar = tqdm(
             total=count if isinstance(count, int) and count > 0 else None,
             unit="state",
+            delay=0.5,  # quick runs and early errors print no bar
             disable=args.no_progress,
             file=sys.stderr,
         )

@@ -52,7 +52,7 @@ def read_trajectory_csv(path: Path, n: int) -> TrajectoryInput:
     qd_cols = [f"qd{i}" for i in range(1, n + 1)]
     expected = f"t, q1..q{n}[, qd1..qd{n}]"
     try:
-        with path.open(newline="") as fh:
+        with path.open(newline="", encoding="utf-8-sig") as fh:  # a BOM is not part of "t"
             rows = list(csv.reader(fh))
     except OSError as exc:
         raise CLIError(f"cannot read {path}: {exc.strerror or exc}") from None
@@ -156,6 +156,11 @@ def run(args: argparse.Namespace) -> int:
     from ..report import write_csv, write_json
 
     robot = robot_from_args(args)
+    if robot.m not in (2, 3):
+        raise CLIError(
+            f"trajectory draws 2-D or 3-D polytopes; the task space here has {robot.m} axis "
+            "(use --axes with two or three of x, y, z)"
+        )
     if args.direction is not None and args.direction.size != robot.m:
         raise CLIError(f"--direction must have {robot.m} entries, got {args.direction.size}")
     traj = read_trajectory_csv(args.input, robot.n)
@@ -172,10 +177,10 @@ def run(args: argparse.Namespace) -> int:
             progress=bar.update,
         )
     args.out.mkdir(parents=True, exist_ok=True)
-    cols = {"t": traj.t, **res.columns()}
+    cols = {"t": traj.t, **res.columns(axis_names=_axis_names(robot))}
     write_csv(args.out / "results.csv", cols)
     _time_plot(traj, res, instants, args.out / "capability_vs_time")
-    drawn = [_polytope_plot(robot, traj, i, args.out) for i in instants]
+    drawn = [_polytope_plot(robot, traj, i, args.out, instants) for i in instants]
     source = "differentiated from q (np.gradient over t)" if traj.differentiated else "read"
     summary = {
         "robot": robot.name,
@@ -249,18 +254,52 @@ def _time_plot(traj, res, instants, stem: Path) -> None:
     save_figure(fig, stem)
 
 
-def _polytope_plot(robot, traj, i: int, out: Path) -> str:
+def _axis_names(robot) -> list[str]:
+    """The world axes that make up the task vector, e.g. ["x", "z"] for --axes xz."""
+    return ["xyz"[a] for a in robot.axes]
+
+
+def _time_tag(t: float) -> str:
+    return f"polytope_t{t:.3f}".replace(".", "p").replace("-", "m")
+
+
+def _stem_name(traj, i: int, instants) -> str:
+    """``polytope_t<time>``, plus the step index when two instants print the same time."""
+    tag = _time_tag(traj.t[i])
+    clash = sum(_time_tag(traj.t[j]) == tag for j in instants) > 1
+    return f"{tag}_step{i}" if clash else tag
+
+
+def _polytope_plot(robot, traj, i: int, out: Path, instants) -> str:
     import matplotlib.pyplot as plt
 
     from ..analysis import analyze
     from ..plotting import new_axes, plot_ellipsoid, plot_point, plot_polytope, plot_vector
-    from ..report import save_figure, write_csv
+    from ..report import save_figure, write_csv, write_json
 
     a = analyze(robot, traj.q[i], traj.qd[i])
-    stem = out / f"polytope_t{traj.t[i]:.3f}".replace(".", "p").replace("-", "m")
+    stem = out / _stem_name(traj, i, instants)
+    names = _axis_names(robot)
     V = a.polytope.vertices
-    cols = {f"vertex_{c}": V[:, j] for j, c in enumerate("xyz"[: robot.m])}
+    cols = {f"vertex_{c}": V[:, j] for j, c in enumerate(names)}
     write_csv(stem.with_suffix(".csv"), cols)
+    write_json(
+        stem.with_suffix(".json"),
+        {
+            "t": float(traj.t[i]),
+            "step": int(i),
+            "axes": names,
+            "x_vel": a.x_vel,
+            "x_grav": a.x_grav,
+            "polytope": {"normals": a.polytope.normals, "offsets": a.polytope.offsets},
+            "ellipsoid": {
+                "center": a.ellipsoid.center,
+                "axes": a.ellipsoid.axes,
+                "radii": a.ellipsoid.radii,
+            },
+            "radius": a.radius,
+        },
+    )
     ax = new_axes(robot.m)
     alpha = 0.2 if robot.m == 3 else 1.0  # see the ellipsoid and arrows inside in 3-D
     plot_polytope(a.polytope, ax, alpha=alpha, label="polytope (gravity + velocity)")
@@ -277,16 +316,14 @@ def _polytope_plot(robot, traj, i: int, out: Path) -> str:
         fontsize=9,
     )
     lim = np.abs(V).max() * 1.1 if V.size else 1.0
+    labels = [f"{c}_dd (m/s$^2$)" for c in names]
     if robot.m == 3:
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
         ax.set_zlim(-lim, lim)
-        ax.set_xlabel("x_dd (m/s$^2$)")
-        ax.set_ylabel("y_dd")
-        ax.set_zlabel("z_dd")
-    else:
-        ax.set_xlabel("x_dd (m/s$^2$)")
-        ax.set_ylabel("y_dd (m/s$^2$)")
+        ax.set_zlabel(labels[2])
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1])
     save_figure(ax.figure, stem)
     plt.close("all")
     return stem.name + ".png"
