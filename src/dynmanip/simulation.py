@@ -1,0 +1,290 @@
+"""Fixed-step forward simulation of a robot under a torque policy.
+
+:func:`simulate` integrates Eq. (1), ``M(q) q_dd + C(q, qd) + G(q) = tau``, with
+the classical fourth-order Runge-Kutta method at a fixed step ``dt``.  The
+policy is sampled once per step and its torque is saturated at the robot's
+limits and held constant over the step (zero-order hold), as a digital
+controller would apply it.  Because the torque is constant within a step the
+right-hand side is smooth there and RK4 keeps its fourth-order accuracy.
+
+Actuator work is integrated with the same RK4 stages as the state,
+``W_{k+1} = W_k + dt/6 tau_k . (k1 + 2 k2 + 2 k3 + k4)`` with ``k_i`` the
+stage velocities, which (the torque being constant) is exactly
+``tau_k . (q_{k+1} - q_k)``.  The energy balance ``E(t) - E(0) = W(t)`` then
+holds to the integrator's accuracy, which :attr:`Trajectory.energy_error`
+reports.  With zero torque the chiacchio3 arm with a 6.5 kg payload released
+from the horizontal keeps its total energy to about 6e-7 of
+:func:`energy_scale` over 4 s at the default ``dt = 1 ms`` (see the tests).
+
+Forward dynamics come from :meth:`Robot.forward_dynamics_unchecked`
+(pinocchio's ABA); this module does not import pinocchio.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validation import check_vector
+
+__all__ = ["Trajectory", "simulate", "energy_scale", "DEFAULT_DT"]
+
+DEFAULT_DT = 1e-3
+"""Default integration (and control) step in s."""
+
+Policy = Callable[[float, NDArray[np.float64], NDArray[np.float64]], ArrayLike]
+"""A torque policy ``tau = policy(t, q, qd)``; its output is saturated by :func:`simulate`."""
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A simulated movement sampled at every integration step.
+
+    Sample ``k`` is the state at ``t[k]`` together with the (saturated)
+    torque the policy applies from ``t[k]`` to ``t[k + 1]``, and the
+    accelerations that torque produces at that state.  The last sample's
+    torque is what the policy would apply next; it is admissible like all
+    others, so every logged acceleration is one the robot can produce.
+
+    Attributes
+    ----------
+    robot : str
+        Name of the simulated robot.
+    dt : float
+        Step in s.
+    t : (k,) ndarray
+        Sample times in s, ``t[0] = 0``.
+    q, qd : (k, n) ndarray
+        Joint positions (rad) and velocities (rad/s).
+    tau : (k, n) ndarray
+        Applied torque in N m, within ``[tau_min, tau_max]``.
+    tau_command : (k, n) ndarray
+        The policy's torque before saturation.
+    qdd : (k, n) ndarray
+        Joint accelerations ``M^-1 (tau - C - G)`` at each sample.
+    x : (k, m) ndarray or None
+        End-effector position (m); ``None`` when simulated with ``kinematics=False``.
+    xdd : (k, m) ndarray or None
+        Attained end-effector acceleration ``J qdd + jdot_qdot`` (Eq. 3), m/s^2;
+        ``None`` when simulated with ``kinematics=False``.
+    kinetic, potential : (k,) ndarray
+        Kinetic and gravitational potential energy in J.
+    work : (k,) ndarray
+        Actuator work done since ``t = 0`` in J.
+    tau_min, tau_max : (n,) ndarray
+        The limits the torques were saturated at.
+    """
+
+    robot: str
+    dt: float
+    t: NDArray[np.float64]
+    q: NDArray[np.float64]
+    qd: NDArray[np.float64]
+    tau: NDArray[np.float64]
+    tau_command: NDArray[np.float64]
+    qdd: NDArray[np.float64]
+    x: NDArray[np.float64] | None
+    xdd: NDArray[np.float64] | None
+    kinetic: NDArray[np.float64]
+    potential: NDArray[np.float64]
+    work: NDArray[np.float64]
+    tau_min: NDArray[np.float64]
+    tau_max: NDArray[np.float64]
+
+    @property
+    def total(self) -> NDArray[np.float64]:
+        """Total mechanical energy kinetic + potential in J, shape (k,)."""
+        return self.kinetic + self.potential
+
+    @property
+    def energy_error(self) -> NDArray[np.float64]:
+        """Energy-balance residual ``E(t) - E(0) - W(t)`` in J, shape (k,); zero if exact."""
+        total = self.total
+        return total - total[0] - self.work
+
+    @property
+    def saturated(self) -> NDArray[np.bool_]:
+        """Where the policy's torque was clipped at a limit, shape (k, n)."""
+        return self.tau_command != self.tau
+
+    @property
+    def at_limit(self) -> NDArray[np.bool_]:
+        """Where the applied torque sits on a limit (to 1e-9 of its range), shape (k, n)."""
+        tol = 1e-9 * (self.tau_max - self.tau_min)
+        return (self.tau >= self.tau_max - tol) | (self.tau <= self.tau_min + tol)
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+
+def energy_scale(robot) -> float:
+    """A natural energy scale of an arm under gravity in J.
+
+    Twice the magnitude of the potential energy with every joint at zero
+    (for a planar chain: the chain straight out horizontally has potential
+    0, and ``2 |U(straight down)|`` is the potential range), or the largest
+    of ``|U|`` at a few postures for general arms; at least 1 J.  Used to make
+    energy drift relative.
+    """
+    n = robot.n
+    if robot.planar:
+        down = np.zeros(n)
+        down[0] = -math.pi / 2
+        return max(1.0, 2.0 * abs(robot.potential_energy(down)))
+    rng = np.random.default_rng(0)
+    lo = np.where(np.isfinite(robot.q_min), robot.q_min, -math.pi)
+    hi = np.where(np.isfinite(robot.q_max), robot.q_max, math.pi)
+    values = [robot.potential_energy(rng.uniform(lo, hi)) for _ in range(16)]
+    return max(1.0, float(np.ptp(values)))
+
+
+def simulate(
+    robot,
+    policy: Policy,
+    q0: ArrayLike,
+    qd0: ArrayLike | None = None,
+    *,
+    duration: float,
+    dt: float = DEFAULT_DT,
+    kinematics: bool = True,
+) -> Trajectory:
+    """Simulate ``robot`` from ``(q0, qd0)`` under ``policy`` for ``duration`` seconds.
+
+    Classical RK4 at the fixed step ``dt`` on ``q_dd = M^-1 (tau - C - G)``
+    (Eq. 1), with the torque ``tau_k = clip(policy(t_k, q_k, qd_k), tau_min,
+    tau_max)`` held over each step.  Actuator work is integrated with the
+    same stages (see the module docstring), so ``E - E0 = W`` to the
+    integrator's accuracy.
+
+    Parameters
+    ----------
+    robot : Robot
+    policy : callable
+        ``policy(t, q, qd) -> (n,) torque`` in N m; saturated at the limits.
+    q0 : (n,) array_like
+        Initial joint positions in rad.
+    qd0 : (n,) array_like, optional
+        Initial joint velocities in rad/s; zero by default.
+    duration : float
+        Simulated time in s, positive.
+    dt : float, default 1e-3
+        Step in s, positive and not larger than ``duration``.
+    kinematics : bool, default True
+        Also log the end-effector position and attained acceleration (the
+        learning loop turns this off to save time).
+
+    Returns
+    -------
+    Trajectory
+        ``round(duration / dt) + 1`` samples.
+
+    Raises
+    ------
+    ValueError
+        On bad arguments or when the policy returns a torque of the wrong
+        shape or a non-finite torque.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from dynmanip.robot import chiacchio3
+    >>> arm = chiacchio3(payload=6.5)
+    >>> traj = simulate(arm, lambda t, q, qd: np.zeros(3), [0, 0, 0], duration=0.5)
+    >>> len(traj), bool(abs(traj.energy_error).max() < 1e-6)
+    (501, True)
+    """
+    n = robot.n
+    q = check_vector("q0", q0, n).copy()
+    qd = np.zeros(n) if qd0 is None else check_vector("qd0", qd0, n).copy()
+    duration = _positive("duration", duration)
+    dt = _positive("dt", dt)
+    if dt > duration:
+        raise ValueError(f"dt must not exceed duration, got dt={dt} > duration={duration}")
+    steps = int(round(duration / dt))
+    k = steps + 1
+    lo, hi = np.array(robot.tau_min, dtype=float), np.array(robot.tau_max, dtype=float)
+    fd = robot.forward_dynamics_unchecked
+
+    t_log = np.arange(k) * dt
+    q_log = np.empty((k, n))
+    qd_log = np.empty((k, n))
+    tau_log = np.empty((k, n))
+    cmd_log = np.empty((k, n))
+    qdd_log = np.empty((k, n))
+    kin = np.empty(k)
+    pot = np.empty(k)
+    work = np.empty(k)
+    w = 0.0
+    half = 0.5 * dt
+    sixth = dt / 6.0
+    for i in range(k):
+        t = float(t_log[i])
+        cmd = _torque(policy, t, q, qd, n)
+        tau = np.minimum(np.maximum(cmd, lo), hi)
+        k1v = fd(q, qd, tau)
+        q_log[i], qd_log[i], tau_log[i], cmd_log[i], qdd_log[i] = q, qd, tau, cmd, k1v
+        kin[i] = robot.kinetic_energy(q, qd)
+        pot[i] = robot.potential_energy(q)
+        work[i] = w
+        if i == steps:
+            break
+        v2 = qd + half * k1v
+        k2v = fd(q + half * qd, v2, tau)
+        v3 = qd + half * k2v
+        k3v = fd(q + half * v2, v3, tau)
+        v4 = qd + dt * k3v
+        k4v = fd(q + dt * v3, v4, tau)
+        dq = sixth * (qd + 2.0 * v2 + 2.0 * v3 + v4)
+        w += float(tau @ dq)
+        q = q + dq
+        qd = qd + sixth * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+            raise FloatingPointError(f"simulation diverged at t = {t + dt:.4f} s")
+
+    x = xdd = None
+    if kinematics:
+        x = np.empty((k, robot.m))
+        xdd = np.empty((k, robot.m))
+        for i in range(k):
+            x[i] = robot.position(q_log[i])
+            xdd[i] = robot.jacobian(q_log[i]) @ qdd_log[i] + robot.jdot_qdot(q_log[i], qd_log[i])
+    return Trajectory(
+        robot=robot.name,
+        dt=dt,
+        t=t_log,
+        q=q_log,
+        qd=qd_log,
+        tau=tau_log,
+        tau_command=cmd_log,
+        qdd=qdd_log,
+        x=x,
+        xdd=xdd,
+        kinetic=kin,
+        potential=pot,
+        work=work,
+        tau_min=lo,
+        tau_max=hi,
+    )
+
+
+def _positive(name: str, value: float) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    return v
+
+
+def _torque(policy: Policy, t: float, q, qd, n: int) -> NDArray[np.float64]:
+    tau = np.asarray(policy(t, q, qd), dtype=float)
+    if tau.shape != (n,):
+        raise ValueError(f"policy must return a torque of shape ({n},), got shape {tau.shape}")
+    if not np.all(np.isfinite(tau)):
+        raise ValueError(f"policy returned a non-finite torque at t = {t:g} s: {tau.tolist()}")
+    return tau
