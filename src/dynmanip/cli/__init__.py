@@ -19,6 +19,7 @@ __all__ = ["main", "build_parser"]
 # Subcommand modules, in the order they are listed in --help.
 _SUBCOMMANDS = (
     "analyze",
+    "lift",
     "reproduce",
     "robots",
 )

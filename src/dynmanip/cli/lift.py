@@ -1,0 +1,152 @@
+"""``dynmanip lift``: learn a switching-PD policy that raises a payload (case study C)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import shlex
+from pathlib import Path
+
+from ._common import CLIError
+
+
+def register(sub) -> None:
+    from ..learning import METHODS
+
+    parser = sub.add_parser(
+        "lift",
+        help="learn, from scratch, a policy that swings a payload up (case study C)",
+        description=(
+            "Direct policy search for a switching-PD controller that raises the chiacchio3 arm "
+            "with a point payload from hanging straight down, q = [-pi/2, 0, 0], to straight "
+            "up, q = [pi/2, 0, 0], and holds it there.  Writes OUT/policy.json with the policy, "
+            "the seed, this command line, the search budget, the cost and whether it meets the "
+            "success criterion, and OUT/learning_curve.csv."
+        ),
+    )
+    parser.add_argument("--payload", type=float, default=6.5, help="payload at the tip, kg (6.5)")
+    parser.add_argument("--robot", default="chiacchio3", help="a named planar robot (chiacchio3)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the search (0)")
+    parser.add_argument("--out", default=None, help="output folder (required unless --check)")
+    parser.add_argument(
+        "--check",
+        metavar="POLICY",
+        default=None,
+        help="no learning: simulate an existing policy file and print its cost and success",
+    )
+    parser.add_argument(
+        "--budget", type=int, default=4000, help="rollouts to spend on the search (4000)"
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="processes for the rollouts (default: the number of cores)",
+    )
+    parser.add_argument("--method", choices=METHODS, default="cmaes", help="search method (cmaes)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from .. import __version__
+    from ..learning import LiftTask, policy_search
+    from ..report import write_csv
+    from ..robot import load_robot
+
+    if not math.isfinite(args.payload) or args.payload < 0:
+        raise CLIError(f"--payload must be a finite non-negative mass in kg, got {args.payload}")
+    if args.budget < 1:
+        raise CLIError(f"--budget must be a positive number of rollouts, got {args.budget}")
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    if workers < 1:
+        raise CLIError(f"--workers must be at least 1, got {workers}")
+    robot = load_robot(args.robot, payload=args.payload)
+    task = LiftTask(robot)
+    if args.check is not None:
+        return _check(args.check, task)
+    if args.out is None:
+        raise CLIError("--out DIR is required (or use --check POLICY)")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    result = policy_search(
+        task,
+        budget=args.budget,
+        seed=args.seed,
+        method=args.method,
+        workers=workers,
+        progress=not args.quiet,
+    )
+    command = _reconstruct(args)
+    report = result.success
+    meta = {
+        "robot": robot.name,
+        "payload_kg": args.payload,
+        "task": task.describe(),
+        "learning": {
+            "method": result.method,
+            "seed": result.seed,
+            "budget": args.budget,
+            "evaluations": result.evaluations,
+            "workers": workers,
+            "wall_time_s": round(result.wall_time, 1),
+            "command": command,
+            "dynmanip_version": __version__,
+        },
+        "cost": result.cost,
+        "success": report.success,
+        "hold_max_angle_error_deg": math.degrees(report.max_angle_error),
+        "hold_max_speed_rad_s": report.max_speed,
+        "time_upright_s": report.time_upright,
+    }
+    policy = type(result.policy)(**{k: getattr(result.policy, k) for k in _PARAMS}, metadata=meta)
+    path = policy.to_json(out / "policy.json")
+    gens = range(1, len(result.history) + 1)
+    write_csv(out / "learning_curve.csv", {"generation": list(gens), "best_cost": result.history})
+    verdict = "meets" if report.success else "does NOT meet"
+    print(
+        f"cost {result.cost:.4f} after {result.evaluations} rollouts in {result.wall_time:.0f} s; "
+        f"{verdict} the success criterion -> {path}"
+    )
+    return 0
+
+
+_PARAMS = ("q_ref1", "kp1", "kd1", "q_ref2", "kp2", "kd2", "t_switch")
+
+
+def _check(path: str, task) -> int:
+    from ..control import SwitchingPDPolicy
+    from ..learning import lift_cost, lift_success, rollout
+
+    policy = SwitchingPDPolicy.from_json(path)
+    if policy.n != task.robot.n:
+        raise CLIError(
+            f"{path}: policy has {policy.n} joints, {task.robot.name} has {task.robot.n}"
+        )
+    traj = rollout(policy, task, kinematics=False)
+    report = lift_success(traj, task)
+    verdict = "meets" if report.success else "does NOT meet"
+    print(
+        f"cost {lift_cost(traj, task):.4f}; {verdict} the success criterion "
+        f"(hold window: max error {math.degrees(report.max_angle_error):.2f} deg, "
+        f"max speed {report.max_speed:.3f} rad/s)"
+    )
+    return 0 if report.success else 1
+
+
+def _reconstruct(args: argparse.Namespace) -> str:
+    parts = [
+        "dynmanip lift",
+        f"--payload {args.payload:g}",
+        f"--seed {args.seed}",
+        f"--out {shlex.quote(str(args.out))}",
+        f"--budget {args.budget}",
+    ]
+    if args.robot != "chiacchio3":
+        parts.insert(1, f"--robot {args.robot}")
+    if args.workers is not None:
+        parts.append(f"--workers {args.workers}")
+    if args.method != "cmaes":
+        parts.append(f"--method {args.method}")
+    return " ".join(parts)

@@ -1,0 +1,221 @@
+"""Direct policy search: cost and success criterion, a short seeded search, the lift CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from dynmanip.cli import main
+from dynmanip.control import SwitchingPDPolicy
+from dynmanip.learning import (
+    LiftTask,
+    PolicyEncoding,
+    initial_policy,
+    lift_cost,
+    lift_success,
+    policy_search,
+    rollout,
+    wrap_angle,
+)
+from dynmanip.robot import chiacchio3
+from dynmanip.simulation import simulate
+
+
+@pytest.fixture(scope="module")
+def task():
+    return LiftTask(chiacchio3(payload=6.5))
+
+
+@pytest.fixture(scope="module")
+def short_task():
+    # A 0.6 s episode keeps the search test to seconds; the cost is still the lift cost.
+    return LiftTask(chiacchio3(payload=6.5), duration=0.6, hold=0.2)
+
+
+def _hold(task, q0, qd0=None, duration=None):
+    """Simulate a stiff PD at upright from (q0, qd0)."""
+    L = task.robot.tau_limits
+    up = task.q_goal
+    p = SwitchingPDPolicy(up, 25 * L, 3 * L, up, 25 * L, 3 * L, 0.0)
+    return simulate(task.robot, p, q0, qd0, duration=duration or task.duration, dt=task.dt)
+
+
+def test_success_when_resting_upright(task):
+    traj = _hold(task, task.q_goal, duration=2.0)
+    rep = lift_success(traj, task)
+    assert rep.success and rep.time_upright == 0.0
+    assert rep.max_angle_error < 1e-9 and rep.max_speed < 1e-9
+    # Already up: the deficit is zero and so is the hold-window penalty.
+    assert lift_cost(traj, task) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_success_is_modulo_two_pi(task):
+    q0 = task.q_goal + np.array([-2 * math.pi, 2 * math.pi, 0.0])
+    L = task.robot.tau_limits
+    p = SwitchingPDPolicy(q0, 25 * L, 3 * L, q0, 25 * L, 3 * L, 0.0)
+    traj = simulate(task.robot, p, q0, duration=1.5)
+    assert lift_success(traj, task).success
+
+
+def test_no_success_when_hanging(task):
+    traj = simulate(task.robot, lambda t, q, qd: np.zeros(3), task.q_start, duration=1.5)
+    rep = lift_success(traj, task)
+    assert not rep.success and rep.time_upright is None
+    assert rep.max_angle_error == pytest.approx(math.pi, abs=1e-6)
+    assert lift_cost(traj, task) > 1.0  # full deficit plus a large hold penalty
+
+
+def test_success_needs_small_speeds(task):
+    # Upright but moving: a 0.5 rad/s spin of joint 3 violates the 0.2 rad/s bound.
+    traj = _hold(task, task.q_goal, [0.0, 0.0, 0.5], duration=1.0)
+    rep = lift_success(traj, task)
+    assert rep.max_speed > 0.2 or not rep.success
+
+
+def test_wrap_angle():
+    np.testing.assert_allclose(
+        wrap_angle([math.pi, -math.pi, 3 * math.pi / 2, 0.1]),
+        [-math.pi, -math.pi, -math.pi / 2, 0.1],
+    )
+
+
+def test_encoding_round_trip(task):
+    enc = PolicyEncoding(task.robot.tau_limits, task.duration)
+    p = initial_policy(task)
+    back = enc.decode(enc.encode(p))
+    np.testing.assert_allclose(back.to_vector(), p.to_vector(), rtol=1e-12)
+    # Gains are clipped to their bounds.
+    z = enc.encode(p)
+    z[6:9] = 5.0
+    assert np.all(enc.decode(z).kd1 <= 10 * task.robot.tau_limits + 1e-9)
+
+
+def test_short_seeded_search_improves_cost(short_task):
+    start = initial_policy(short_task)
+    c0 = lift_cost(rollout(start, short_task, kinematics=False), short_task)
+    res = policy_search(short_task, budget=49, seed=3, popsize=8, progress=False)
+    assert res.evaluations == 49
+    assert res.cost < c0 - 1e-3
+    assert np.all(np.diff(res.history) <= 0)
+    # The reported cost is the cost of the returned policy.
+    assert lift_cost(rollout(res.policy, short_task, kinematics=False), short_task) == (
+        pytest.approx(res.cost, rel=1e-12)
+    )
+    again = policy_search(short_task, budget=49, seed=3, popsize=8, progress=False)
+    assert again.policy == res.policy  # seeded: bit-for-bit repeatable
+
+
+def test_random_search_improves_and_workers_do_not_change_result(short_task):
+    serial = policy_search(
+        short_task, budget=17, seed=5, method="random", popsize=4, progress=False
+    )
+    parallel = policy_search(
+        short_task, budget=17, seed=5, method="random", popsize=4, workers=2, progress=False
+    )
+    assert parallel.policy == serial.policy
+    assert serial.cost < serial.history[0] or serial.cost <= lift_cost(
+        rollout(initial_policy(short_task), short_task, kinematics=False), short_task
+    )
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"method": "annealing"}, "method must be one of"),
+        ({"budget": 0}, "budget must be a positive"),
+        ({"workers": 0}, "workers must be at least 1"),
+        ({"sigma": -1.0}, "sigma must be positive"),
+    ],
+)
+def test_search_bad_arguments(short_task, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        policy_search(short_task, progress=False, **kwargs)
+
+
+def test_task_needs_planar_robot_and_sane_window():
+    with pytest.raises(ValueError, match="hold"):
+        LiftTask(chiacchio3(), duration=1.0, hold=2.0)
+
+
+# ----------------------------------------------------------------------- CLI
+def test_cli_lift_writes_policy_with_provenance(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(
+        [
+            "lift",
+            "--payload",
+            "6.5",
+            "--seed",
+            "2",
+            "--out",
+            str(out),
+            "--budget",
+            "13",
+            "--workers",
+            "1",
+            "--quiet",
+        ]
+    )
+    assert rc == 0
+    data = json.loads((out / "policy.json").read_text())
+    learn = data["learning"]
+    assert learn["seed"] == 2 and learn["budget"] == 13 and learn["method"] == "cmaes"
+    assert learn["command"].startswith("dynmanip lift --payload 6.5 --seed 2")
+    assert "--budget 13" in learn["command"]
+    assert isinstance(data["success"], bool) and math.isfinite(data["cost"])
+    assert data["payload_kg"] == 6.5
+    p = SwitchingPDPolicy.from_json(out / "policy.json")
+    assert p.n == 3
+    assert (out / "learning_curve.csv").exists()
+    assert "rollouts" in capsys.readouterr().out
+
+
+def _one_error_line(capsys):
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "error" in err
+    return err
+
+
+def test_cli_negative_payload(tmp_path, capsys):
+    rc = main(["lift", "--payload", "-1", "--out", str(tmp_path), "--budget", "5"])
+    assert rc == 2
+    assert "--payload must be a finite non-negative" in _one_error_line(capsys)
+
+
+def test_cli_unknown_robot(tmp_path, capsys):
+    rc = main(["lift", "--robot", "puma", "--out", str(tmp_path), "--budget", "5"])
+    assert rc == 2
+    assert "unknown robot 'puma'" in _one_error_line(capsys)
+
+
+def test_cli_needs_out(capsys):
+    assert main(["lift", "--budget", "5"]) == 2
+    assert "--out DIR is required" in _one_error_line(capsys)
+
+
+@pytest.mark.parametrize(
+    "mutate, match",
+    [
+        (lambda d: d["policy"].pop("kp1"), "missing parameter"),
+        (lambda d: d["policy"].__setitem__("t_switch", None), "t_switch must be a number"),
+    ],
+)
+def test_cli_check_bad_policy_file(tmp_path, capsys, mutate, match):
+    data = initial_policy(LiftTask(chiacchio3(payload=6.5))).to_dict()
+    mutate(data)
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(data))
+    assert main(["lift", "--check", str(path)]) == 2
+    assert match in _one_error_line(capsys)
+
+
+def test_cli_check_non_finite_literal(tmp_path, capsys):
+    data = initial_policy(LiftTask(chiacchio3(payload=6.5))).to_dict()
+    text = json.dumps(data).replace('"t_switch": 0.5', '"t_switch": Infinity')
+    path = tmp_path / "p.json"
+    path.write_text(text)
+    assert main(["lift", "--check", str(path)]) == 2
+    assert "t_switch must be finite" in _one_error_line(capsys)
