@@ -36,10 +36,25 @@ def test_control_law_switches_at_t_switch(policy):
 
 def test_torque_is_clipped_when_limits_given(policy):
     limited = policy.with_limits([-100.0, -30.0, -4.0], [100.0, 30.0, 4.0])
-    tau = limited(1.0, np.array([-math.pi / 2, 0, 0]), np.zeros(3))
+    tau = limited(1.0, np.array([-1.0, 0, 0]), np.zeros(3))
     np.testing.assert_allclose(tau, [100.0, 0.0, 0.0])
     tau = limited(1.0, np.array([math.pi / 2, 1.0, -1.0]), np.zeros(3))
     np.testing.assert_allclose(tau, [0.0, -30.0, 4.0])
+
+
+def test_position_error_is_taken_modulo_two_pi_when_asked(policy):
+    wrapped = SwitchingPDPolicy(**{**_fields(policy), "wrap": True})
+    q = policy.q_ref2 + np.array([2 * math.pi, -2 * math.pi, 0.1])
+    np.testing.assert_allclose(wrapped(1.0, q, np.zeros(3)), [0.0, 0.0, -8.0], atol=1e-9)
+    np.testing.assert_allclose(
+        policy(1.0, q, np.zeros(3)), policy.kp2 * (policy.q_ref2 - q), atol=1e-9
+    )
+    assert wrapped != policy
+    policy = wrapped
+    # A 3 rad error stays 3 rad; 3.5 rad is the same posture as -2.78 rad.
+    q = policy.q_ref2 - np.array([3.0, 3.5, 0.0])
+    tau = policy(1.0, q, np.zeros(3))
+    np.testing.assert_allclose(tau[:2], policy.kp2[:2] * np.array([3.0, 3.5 - 2 * math.pi]))
 
 
 def test_vector_round_trip(policy):
@@ -81,6 +96,7 @@ def _write(tmp_path, data, name="bad.json"):
         (lambda d: d["policy"].__setitem__("kd1", "fast"), "kd1 must be"),
         (lambda d: d.__setitem__("format", "other/1"), "policy format must be"),
         (lambda d: d.pop("policy"), "no 'policy' object"),
+        (lambda d: d["policy"].__setitem__("wrap", "yes"), "wrap must be true or false"),
     ],
 )
 def test_bad_policy_files(policy, tmp_path, mutate, match):

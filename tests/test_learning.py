@@ -16,6 +16,7 @@ from dynmanip.learning import (
     initial_policy,
     lift_cost,
     lift_success,
+    payload_curriculum,
     policy_search,
     rollout,
     wrap_angle,
@@ -96,7 +97,7 @@ def test_encoding_round_trip(task):
 def test_short_seeded_search_improves_cost(short_task):
     start = initial_policy(short_task)
     c0 = lift_cost(rollout(start, short_task, kinematics=False), short_task)
-    res = policy_search(short_task, budget=49, seed=3, popsize=8, progress=False)
+    res = policy_search(short_task, budget=49, seed=3, popsize=8, curriculum=(), progress=False)
     assert res.evaluations == 49
     assert res.cost < c0 - 1e-3
     assert np.all(np.diff(res.history) <= 0)
@@ -104,17 +105,32 @@ def test_short_seeded_search_improves_cost(short_task):
     assert lift_cost(rollout(res.policy, short_task, kinematics=False), short_task) == (
         pytest.approx(res.cost, rel=1e-12)
     )
-    again = policy_search(short_task, budget=49, seed=3, popsize=8, progress=False)
+    again = policy_search(short_task, budget=49, seed=3, popsize=8, curriculum=(), progress=False)
     assert again.policy == res.policy  # seeded: bit-for-bit repeatable
 
 
+def test_curriculum_stages_end_at_the_task_payload(short_task):
+    res = policy_search(
+        short_task, budget=30, seed=1, popsize=4, curriculum=(0.0, 3.0), progress=False
+    )
+    assert res.curriculum == (0.0, 3.0, 6.5)
+    assert res.stage_payloads[0] == 0.0 and res.stage_payloads[-1] == 6.5
+    assert np.all(np.diff(res.stage_payloads) >= 0)
+    # The returned cost is measured at the task's own payload.
+    assert lift_cost(rollout(res.policy, short_task, kinematics=False), short_task) == (
+        pytest.approx(res.cost, rel=1e-12)
+    )
+
+
+def test_payload_curriculum():
+    assert payload_curriculum(6.5) == (1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+    assert payload_curriculum(0.5) == ()
+
+
 def test_random_search_improves_and_workers_do_not_change_result(short_task):
-    serial = policy_search(
-        short_task, budget=17, seed=5, method="random", popsize=4, progress=False
-    )
-    parallel = policy_search(
-        short_task, budget=17, seed=5, method="random", popsize=4, workers=2, progress=False
-    )
+    kw = {"budget": 17, "seed": 5, "method": "random", "popsize": 4, "curriculum": (0.0,)}
+    serial = policy_search(short_task, progress=False, **kw)
+    parallel = policy_search(short_task, workers=2, progress=False, **kw)
     assert parallel.policy == serial.policy
     assert serial.cost < serial.history[0] or serial.cost <= lift_cost(
         rollout(initial_policy(short_task), short_task, kinematics=False), short_task
@@ -143,28 +159,15 @@ def test_task_needs_planar_robot_and_sane_window():
 # ----------------------------------------------------------------------- CLI
 def test_cli_lift_writes_policy_with_provenance(tmp_path, capsys):
     out = tmp_path / "run"
-    rc = main(
-        [
-            "lift",
-            "--payload",
-            "6.5",
-            "--seed",
-            "2",
-            "--out",
-            str(out),
-            "--budget",
-            "13",
-            "--workers",
-            "1",
-            "--quiet",
-        ]
-    )
+    argv = "lift --seed 2 --out {} --budget 3 --workers 1 --quiet".split()
+    argv[4] = str(out)
+    rc = main(argv)
     assert rc == 0
     data = json.loads((out / "policy.json").read_text())
     learn = data["learning"]
-    assert learn["seed"] == 2 and learn["budget"] == 13 and learn["method"] == "cmaes"
+    assert learn["seed"] == 2 and learn["budget"] == 3 and learn["method"] == "cmaes"
     assert learn["command"].startswith("dynmanip lift --payload 6.5 --seed 2")
-    assert "--budget 13" in learn["command"]
+    assert "--budget 3" in learn["command"]
     assert isinstance(data["success"], bool) and math.isfinite(data["cost"])
     assert data["payload_kg"] == 6.5
     p = SwitchingPDPolicy.from_json(out / "policy.json")

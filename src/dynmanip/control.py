@@ -8,7 +8,8 @@ towards a second posture,
 .. math:: \\tau = \\mathrm{clip}\\big(K_p^{(s)} (q^{(s)}_{ref} - q) - K_d^{(s)} \\dot q,
           \\; \\tau_{min}, \\tau_{max}\\big), \\qquad s = 1 \\text{ if } t < t_s \\text{ else } 2
 
-with diagonal gains.  The two reference postures, the four gain vectors and
+with diagonal gains (optionally with the position error taken modulo 2 pi,
+``wrap=True``).  The two reference postures, the four gain vectors and
 the switch time are the policy's parameters, found by trial and error
 (:mod:`dynmanip.learning`).  :class:`SwitchingPDPolicy` is the policy; it
 reads and writes the JSON policy files that ``dynmanip lift`` produces.
@@ -48,6 +49,11 @@ class SwitchingPDPolicy:
         Derivative gains in N m s / rad, non-negative.
     t_switch : float
         Switch time in s, non-negative.
+    wrap : bool, default False
+        Take the position errors ``q_ref - q`` modulo 2 pi, in [-pi, pi), so
+        that a joint that has turned a full revolution is not driven back
+        around.  By default the raw difference is used, as in [12]: then the
+        reference of the base joint also says which way round the arm swings.
     tau_min, tau_max : (n,) ndarray or None
         Torque limits to clip at; ``None`` leaves the torque unclipped (the
         simulator saturates it at the robot's limits anyway).
@@ -69,6 +75,7 @@ class SwitchingPDPolicy:
     kp2: NDArray[np.float64]
     kd2: NDArray[np.float64]
     t_switch: float
+    wrap: bool = False
     tau_min: NDArray[np.float64] | None = None
     tau_max: NDArray[np.float64] | None = None
     metadata: dict[str, Any] = field(default_factory=dict, compare=False)
@@ -105,6 +112,8 @@ class SwitchingPDPolicy:
             return NotImplemented
         if self.n != other.n or not np.array_equal(self.to_vector(), other.to_vector()):
             return False
+        if self.wrap != other.wrap:
+            return False
         return _same(self.tau_min, other.tau_min) and _same(self.tau_max, other.tau_max)
 
     __hash__ = None  # mutable-array fields: not hashable
@@ -123,9 +132,13 @@ class SwitchingPDPolicy:
     ) -> NDArray[np.float64]:
         """The torque at time ``t`` and state ``(q, qd)``, shape (n,), clipped if limits are set."""
         if t < self.t_switch:
-            tau = self.kp1 * (self.q_ref1 - q) - self.kd1 * qd
+            q_ref, kp, kd = self.q_ref1, self.kp1, self.kd1
         else:
-            tau = self.kp2 * (self.q_ref2 - q) - self.kd2 * qd
+            q_ref, kp, kd = self.q_ref2, self.kp2, self.kd2
+        e = q_ref - q
+        if self.wrap:
+            e = (e + math.pi) % (2 * math.pi) - math.pi
+        tau = kp * e - kd * qd
         if self.tau_min is not None:
             tau = np.minimum(np.maximum(tau, self.tau_min), self.tau_max)
         return tau
@@ -159,6 +172,7 @@ class SwitchingPDPolicy:
         """The JSON form: ``{"format", "policy": {...}, **metadata}``."""
         params: dict[str, Any] = {name: getattr(self, name).tolist() for name in _VECTORS}
         params["t_switch"] = self.t_switch
+        params["wrap"] = self.wrap
         out: dict[str, Any] = {"format": POLICY_FORMAT, "policy": params}
         if self.tau_min is not None:
             out["tau_min"] = self.tau_min.tolist()
@@ -191,6 +205,10 @@ class SwitchingPDPolicy:
         if missing:
             raise ValueError(f"policy is missing parameter(s): {', '.join(missing)}")
         kwargs: dict[str, Any] = {k: params[k] for k in (*_VECTORS, "t_switch")}
+        wrap = params.get("wrap", False)
+        if not isinstance(wrap, bool):
+            raise ValueError(f"wrap must be true or false, got {wrap!r}")
+        kwargs["wrap"] = wrap
         if "tau_min" in data or "tau_max" in data:
             kwargs["tau_min"] = data.get("tau_min")
             kwargs["tau_max"] = data.get("tau_max")

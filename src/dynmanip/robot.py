@@ -323,6 +323,16 @@ class Robot:
         """
         return np.array(self._pin.aba(self._model, self._data, q, qd, tau))
 
+    def energies_unchecked(
+        self, q: NDArray[np.float64], qd: NDArray[np.float64]
+    ) -> tuple[float, float]:
+        """Kinetic and potential energy in J without input checks, for integrator loops."""
+        pin = self._pin
+        return (
+            float(pin.computeKineticEnergy(self._model, self._data, q, qd)),
+            float(pin.computePotentialEnergy(self._model, self._data, q)),
+        )
+
     def kinetic_energy(self, q: ArrayLike, qd: ArrayLike) -> float:
         """Kinetic energy 0.5 qd^T M(q) qd in J."""
         q, qd = self._check_q(q), self._check_qd(qd)

@@ -31,7 +31,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_vector
 
-__all__ = ["Trajectory", "simulate", "energy_scale", "DEFAULT_DT"]
+__all__ = [
+    "Trajectory",
+    "TrajectoryAnalysis",
+    "simulate",
+    "analyze_trajectory",
+    "energy_scale",
+    "DEFAULT_DT",
+]
 
 DEFAULT_DT = 1e-3
 """Default integration (and control) step in s."""
@@ -208,6 +215,7 @@ def simulate(
     k = steps + 1
     lo, hi = np.array(robot.tau_min, dtype=float), np.array(robot.tau_max, dtype=float)
     fd = robot.forward_dynamics_unchecked
+    energies = robot.energies_unchecked
 
     t_log = np.arange(k) * dt
     q_log = np.empty((k, n))
@@ -227,8 +235,7 @@ def simulate(
         tau = np.minimum(np.maximum(cmd, lo), hi)
         k1v = fd(q, qd, tau)
         q_log[i], qd_log[i], tau_log[i], cmd_log[i], qdd_log[i] = q, qd, tau, cmd, k1v
-        kin[i] = robot.kinetic_energy(q, qd)
-        pot[i] = robot.potential_energy(q)
+        kin[i], pot[i] = energies(q, qd)
         work[i] = w
         if i == steps:
             break
@@ -242,7 +249,7 @@ def simulate(
         w += float(tau @ dq)
         q = q + dq
         qd = qd + sixth * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+        if not math.isfinite(w + float(qd.sum())):  # NaN/inf propagate into both
             raise FloatingPointError(f"simulation diverged at t = {t + dt:.4f} s")
 
     x = xdd = None
@@ -285,6 +292,112 @@ def _torque(policy: Policy, t: float, q, qd, n: int) -> NDArray[np.float64]:
     tau = np.asarray(policy(t, q, qd), dtype=float)
     if tau.shape != (n,):
         raise ValueError(f"policy must return a torque of shape ({n},), got shape {tau.shape}")
-    if not np.all(np.isfinite(tau)):
+    if not math.isfinite(float(tau.sum())):
         raise ValueError(f"policy returned a non-finite torque at t = {t:g} s: {tau.tolist()}")
     return tau
+
+
+@dataclass(frozen=True)
+class TrajectoryAnalysis:
+    """A posteriori capability analysis of a trajectory, one row per sample.
+
+    Attributes
+    ----------
+    t : (k,) ndarray
+        Sample times in s.
+    x_vel, x_grav : (k, m) ndarray
+        Velocity and gravity biases, Eqs. (6) and (7), m/s^2.
+    radius : (k,) ndarray
+        Acceleration radius r* of the polytope corrected for gravity and
+        velocity (0 where zero acceleration is outside), m/s^2.
+    xdd_margin : (k,) ndarray
+        Signed distance of the attained acceleration to the polytope
+        boundary (positive inside, negative outside), m/s^2.
+    inside : (k,) ndarray of bool
+        Whether the attained acceleration lies in that sample's polytope
+        (within the polytope's tolerance).
+    sigma_min_J : (k,) ndarray
+        Smallest singular value of J (m/rad): zero at a kinematic singularity.
+    sigma_min_JML : (k,) ndarray
+        Smallest singular value of J M^-1 L (m/s^2): the thinnest direction
+        of the polytope.
+    polytopes : list of AccelerationPolytope
+        The polytope at each sample.
+    """
+
+    t: NDArray[np.float64]
+    x_vel: NDArray[np.float64]
+    x_grav: NDArray[np.float64]
+    radius: NDArray[np.float64]
+    xdd_margin: NDArray[np.float64]
+    inside: NDArray[np.bool_]
+    sigma_min_J: NDArray[np.float64]
+    sigma_min_JML: NDArray[np.float64]
+    polytopes: list
+
+    @property
+    def x_bias(self) -> NDArray[np.float64]:
+        """Total bias x_vel + x_grav, shape (k, m)."""
+        return self.x_vel + self.x_grav
+
+
+def analyze_trajectory(robot, traj: Trajectory) -> TrajectoryAnalysis:
+    """The acceleration polytope, biases and r* at every sample of ``traj``.
+
+    At each sample the polytope of Eq. (12) is built at that state (corrected
+    for gravity and velocity) and the attained acceleration ``traj.xdd`` is
+    located in it: since the logged torques are admissible, it must lie
+    inside.
+
+    Parameters
+    ----------
+    robot : Robot
+        The robot that was simulated.
+    traj : Trajectory
+        Simulated with ``kinematics=True``.
+
+    Returns
+    -------
+    TrajectoryAnalysis
+    """
+    from .capability import acceleration_polytope, acceleration_radius, signed_margin
+    from .dynamics import dynamics_terms, torque_to_acceleration
+
+    if traj.xdd is None:
+        raise ValueError("traj has no attained accelerations; simulate with kinematics=True")
+    if traj.robot != robot.name or traj.q.shape[1] != robot.n:
+        raise ValueError(f"traj was simulated with {traj.robot!r}, not {robot.name!r}")
+    k, m = len(traj), robot.m
+    x_vel, x_grav = np.empty((k, m)), np.empty((k, m))
+    radius, margin = np.empty(k), np.empty(k)
+    inside = np.empty(k, dtype=bool)
+    s_j, s_jml = np.empty(k), np.empty(k)
+    L = robot.tau_limits
+    polytopes = []
+    for i in range(k):
+        terms = dynamics_terms(robot, traj.q[i], traj.qd[i])
+        x_vel[i], x_grav[i] = terms.x_vel, terms.x_grav
+        P = acceleration_polytope(
+            terms.J,
+            terms.M,
+            tau_min=robot.tau_min,
+            tau_max=robot.tau_max,
+            x_bias=x_vel[i] + x_grav[i],
+        )
+        polytopes.append(P)
+        radius[i] = acceleration_radius(P)
+        margin[i] = signed_margin(P, traj.xdd[i])
+        inside[i] = P.contains(traj.xdd[i])
+        s_j[i] = np.linalg.svd(terms.J, compute_uv=False)[-1]
+        s_jml[i] = np.linalg.svd(torque_to_acceleration(terms.J, terms.M) * L, compute_uv=False)[-1]
+    return TrajectoryAnalysis(
+        t=traj.t.copy(),
+        x_vel=x_vel,
+        x_grav=x_grav,
+        radius=radius,
+        xdd_margin=margin,
+        inside=inside,
+        sigma_min_J=s_j,
+        sigma_min_JML=s_jml,
+        polytopes=polytopes,
+    )

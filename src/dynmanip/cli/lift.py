@@ -89,6 +89,9 @@ def run(args: argparse.Namespace) -> int:
             "seed": result.seed,
             "budget": args.budget,
             "evaluations": result.evaluations,
+            "first_success_at": result.first_success,
+            "restarts": result.restarts,
+            "curriculum_kg": list(result.curriculum),
             "workers": workers,
             "wall_time_s": round(result.wall_time, 1),
             "command": command,
@@ -103,7 +106,14 @@ def run(args: argparse.Namespace) -> int:
     policy = type(result.policy)(**{k: getattr(result.policy, k) for k in _PARAMS}, metadata=meta)
     path = policy.to_json(out / "policy.json")
     gens = range(1, len(result.history) + 1)
-    write_csv(out / "learning_curve.csv", {"generation": list(gens), "best_cost": result.history})
+    write_csv(
+        out / "learning_curve.csv",
+        {
+            "generation": list(gens),
+            "payload_kg": result.stage_payloads,
+            "best_cost": result.history,
+        },
+    )
     verdict = "meets" if report.success else "does NOT meet"
     print(
         f"cost {result.cost:.4f} after {result.evaluations} rollouts in {result.wall_time:.0f} s; "

@@ -17,6 +17,7 @@ __all__ = ["CASES", "case_names", "reproduce"]
 # case name -> module in this package; the order is the order of the report.
 CASES = {
     "case-a": "case_a",
+    "case-c": "case_c",
 }
 
 
