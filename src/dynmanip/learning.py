@@ -154,7 +154,9 @@ class LiftTask:
     @property
     def q_goal(self) -> NDArray[np.float64]:
         """Straight up, ``[pi/2, 0, ..., 0]``."""
-        return -self.q_start
+        q = np.zeros(self.robot.n)
+        q[0] = math.pi / 2
+        return q
 
     def describe(self) -> dict:
         """The task and its success criterion as JSON-ready values."""

@@ -290,25 +290,39 @@ def _vertex_gap(P, x) -> float:
 
 
 # ------------------------------------------------------------------- figures
-def _frame_indices(study: LiftStudy, ev: dict, count: int = 8) -> list[int]:
-    """Sample indices for the frames of Figure 5: the paper's features, then evenly spaced."""
+def _frames(study: LiftStudy, ev: dict, count: int = 8) -> list[tuple[int, str]]:
+    """(sample index, label) for the frames of Figure 5.
+
+    The paper's features first (its first frame time 0.05 s, all actuators at
+    their limits, the low-velocity posture, the start of the downward
+    acceleration, the nearest singularity, the kick), at least 0.1 s apart,
+    then evenly spaced frames from the kick to the end.
+    """
     t = study.trajectory.t
-    picks = []
-    for key, field in (
-        ("all_at_limits", "t"),
-        ("low_velocity", "t"),
-        ("downward", "t_start"),
-        ("kick", "t"),
+    keys = [(0.05, "")]
+    for key, field, label in (
+        ("all_at_limits", "t", "all at limits"),
+        ("low_velocity", "t", "low velocity"),
+        ("downward", "t_start", "downward"),
+        ("nearest_singularity", "t", "near singular"),
+        ("kick", "t", "kick"),
     ):
         if ev.get(key):
-            picks.append(float(ev[key][field]))
-    up = study.success.time_upright
-    t_end = up if up is not None else float(t[-1])
-    last = picks[-1] if picks else 0.0
-    rest = count - len(picks)
-    picks += list(np.linspace(last, t_end, rest + 1)[1:])
-    idx = sorted({int(np.argmin(np.abs(t - p))) for p in picks})
-    return idx
+            keys.append((float(ev[key][field]), label))
+    keys.sort()
+    picked: list[tuple[float, str]] = []
+    for time_, label in keys:
+        if picked and time_ - picked[-1][0] < 0.1:
+            if label:
+                merged = f"{picked[-1][1]}, {label}" if picked[-1][1] else label
+                picked[-1] = (picked[-1][0], merged)
+            continue
+        picked.append((time_, label))
+    picked = picked[:count]
+    last = picked[-1][0]
+    rest = count - len(picked)
+    picked += [(float(x), "") for x in np.linspace(last, float(t[-1]), rest + 1)[1:]]
+    return [(int(np.argmin(np.abs(t - time_))), label) for time_, label in picked]
 
 
 def _accel_scale(study: LiftStudy, idx) -> float:
@@ -353,12 +367,13 @@ def figure5(study: LiftStudy, ev: dict | None = None):
 
     ev = events(study) if ev is None else ev
     tr, an = study.trajectory, study.analysis
-    idx = _frame_indices(study, ev)
+    frames = _frames(study, ev)
+    idx = [i for i, _ in frames]
     scale = _accel_scale(study, idx)
     k = len(idx)
     fig, axes = plt.subplots(2, k, figsize=(2.1 * k, 5.2), gridspec_kw={"height_ratios": [1.4, 1]})
     reach = float(np.sum(study.robot.lengths))
-    for col, i in enumerate(idx):
+    for col, (i, label) in enumerate(frames):
         ax = axes[0, col]
         ax.set_aspect("equal")
         pts = study.robot.link_points(tr.q[i])[:, :2]
@@ -382,7 +397,7 @@ def figure5(study: LiftStudy, ev: dict | None = None):
         ax.set_ylim(-lim, lim)
         ax.set_xticks([])
         ax.set_yticks([])
-        ax.set_title(f"t = {tr.t[i]:.2f} s", fontsize=9)
+        ax.set_title(f"t = {tr.t[i]:.2f} s" + (f"\n{label}" if label else "\n"), fontsize=8)
         ax.plot([0], [0], "s", color="k", markersize=5)
         for patch in ax.patches:
             patch.set_clip_on(True)
@@ -520,11 +535,15 @@ def _checks(study: LiftStudy, ev: dict) -> list[Check]:
         )
     )
     margin = float(an.xdd_margin.min())
+    margin = 0.0 if abs(margin) < 1e-12 else margin  # on a vertex: no "-0.00"
     checks.append(
         Check(
             claim="every attained acceleration lies in its step's polytope",
             paper="vectors end inside the gray polytopes",
-            ours=f"{int(an.inside.sum())}/{len(an.inside)} inside; min margin {margin:.2e} m/s^2",
+            ours=(
+                f"{int(an.inside.sum())}/{len(an.inside)} inside; smallest margin "
+                f"{margin:.2g} m/s^2 (0 = on the boundary)"
+            ),
             tolerance="polytope tolerance (1e-9 relative)",
             passed=bool(an.inside.all()),
         )
@@ -686,8 +705,8 @@ def _report(study: LiftStudy, ev: dict, checks: list[Check], prov: dict) -> str:
     lines = [
         "## Case study C: raising a 6.5 kg payload (Figures 5 and 6)",
         "",
-        f"The chiacchio3 arm with a {study.robot.payload:g} kg point payload swings from hanging "
-        f"straight down to straight up under the shipped switching-PD policy "
+        f"The chiacchio3 arm with a {study.robot.payload:g} kg point payload is to swing from "
+        f"hanging straight down to straight up under the shipped switching-PD policy "
         f"(`dynmanip/data/{POLICY_RESOURCE}`), simulated for {study.task.duration:g} s with RK4 "
         f"at dt = {study.task.dt * 1e3:g} ms and torques saturated at 100/30/4 N m.  The policy "
         f"was learned from scratch by `{prov.get('command', '?')}` "
@@ -755,6 +774,15 @@ def _report(study: LiftStudy, ev: dict, checks: list[Check], prov: dict) -> str:
             f"({100 * (tf['share_from_kinetic'] or 0):.0f}%) is kinetic energy given up and "
             f"{tf['actuator_work']:.0f} J actuator work."
         )
+    q_end = tr.q[-1]
+    err = np.degrees(wrap_angle(q_end - study.task.q_goal))
+    lines.append(
+        f"- *The end*: at t = {tr.t[-1]:g} s the arm is at q = {np.round(q_end, 3).tolist()} rad, "
+        f"{np.round(err, 1).tolist()} deg from upright, with joint speeds up to "
+        f"{np.abs(tr.qd[-1]).max():.3f} rad/s and {tr.kinetic[-1]:.2f} J of kinetic energy; the "
+        f"second PD set's references are q_ref2 = {np.round(study.policy.q_ref2, 3).tolist()} "
+        "rad, where a PD law holds the arm at rest (gravity torque balanced by the gain)."
+    )
     lines += [
         "",
         f"Shown: {'; '.join(shown) if shown else 'none'}.  "
