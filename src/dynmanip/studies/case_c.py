@@ -326,9 +326,9 @@ def _frames(study: LiftStudy, ev: dict, count: int = 8) -> list[tuple[int, str]]
 
 
 def _accel_scale(study: LiftStudy, idx) -> float:
-    """Metres of drawing per m/s^2: most drawn polytopes reach < 0.9 m from the tip.
+    """Metres of drawing per m/s^2: half the drawn polytopes reach < 1.2 m from the tip.
 
-    Set by the 75th percentile of the polytopes' extents, not by their
+    Set by the median of the polytopes' extents, not by their
     maximum or the acceleration vectors: at the kick both are tens of times
     larger than elsewhere, and a common scale set by them would shrink the
     other polytopes to dots.  Vectors longer than :data:`MAX_ARROW` are drawn
@@ -336,7 +336,7 @@ def _accel_scale(study: LiftStudy, idx) -> float:
     """
     an = study.analysis
     ext = np.array([float(np.abs(an.polytopes[i].vertices).max()) for i in idx])
-    return 0.9 / max(float(np.percentile(ext, 75)), 1e-9)
+    return 1.2 / max(float(np.percentile(ext, 50)), 1e-9)
 
 
 MAX_ARROW = 1.0
