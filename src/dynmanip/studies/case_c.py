@@ -212,6 +212,8 @@ def events(study: LiftStudy) -> dict:
         ),
         "radius": float(an.radius[k]),
         "q": tr.q[k],
+        "sigma_min_J": float(an.sigma_min_J[k]),
+        "link_angles_deg": np.degrees(wrap_angle(tr.q[k, 1:])),
     }
 
     lo = np.searchsorted(t, 0.1)
@@ -255,6 +257,7 @@ def events(study: LiftStudy) -> dict:
     cand = np.flatnonzero(away) if away.any() else np.arange(len(t))
     s = int(cand[np.argmin(an.sigma_min_J[cand])])
     s2 = int(cand[np.argmin(an.sigma_min_JML[cand])])
+    out["kick"]["sigma_min_J_median_on_the_way"] = float(np.median(an.sigma_min_J[cand]))
     out["nearest_singularity"] = {
         "t": float(t[s]),
         "sigma_min_J": float(an.sigma_min_J[s]),
@@ -601,11 +604,14 @@ def _checks(study: LiftStudy, ev: dict) -> list[Check]:
             claim="the kick happens near a singularity",
             paper=f"t = {PAPER_TIMES['kick']} s (links aligned)",
             ours=(
-                f"min sigma_min(J) = {sing['sigma_min_J']:.3f} m at t = {sing['t']:.2f} s; "
-                f"peak |x_vel| at t = {kick['t']:.2f} s"
+                f"at the kick (peak |x_vel|, t = {kick['t']:.2f} s) sigma_min(J) = "
+                f"{kick['sigma_min_J']:.3f} m, links within "
+                f"{np.abs(kick['link_angles_deg']).max():.0f} deg of aligned (median on the way "
+                f"{kick['sigma_min_J_median_on_the_way']:.2f} m); the nearest singularity, "
+                f"sigma_min(J) = {sing['sigma_min_J']:.3f} m, is passed at t = {sing['t']:.2f} s"
             ),
-            tolerance="within 0.15 s of each other",
-            passed=abs(sing["t"] - kick["t"]) <= 0.15,
+            tolerance="sigma_min(J) at the kick below a quarter of its median on the way",
+            passed=kick["sigma_min_J"] < 0.25 * kick["sigma_min_J_median_on_the_way"],
         )
     )
     share = kick["x_vel_norm"] / max(kick["x_grav_norm"], 1e-9)
