@@ -122,7 +122,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-_PARAMS = ("q_ref1", "kp1", "kd1", "q_ref2", "kp2", "kd2", "t_switch")
+_PARAMS = ("q_ref1", "kp1", "kd1", "q_ref2", "kp2", "kd2", "t_switch", "wrap")
 
 
 def _check(path: str, task) -> int:
