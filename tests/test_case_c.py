@@ -41,37 +41,24 @@ def study():
     return case_c.simulate_lift()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 4 requirement not met yet: the shipped policy stops about 19 deg short "
-    "of upright (see the case-c report); strict, so a policy that meets it turns this red",
-)
 def test_shipped_policy_meets_the_success_criterion(study):
     rep = lift_success(study.trajectory, study.task)
     assert rep.success
     assert rep.max_angle_error <= study.task.angle_tol
     assert rep.max_speed <= study.task.speed_tol
-
-
-def test_shipped_policy_raises_the_payload_and_holds_it_near_upright(study):
-    """What the shipped policy does achieve (regression guard): the payload ends within
-    25 deg of upright per joint, the tip above 95% of its top height, at rest."""
+    # Straight up at the end (mod 2 pi), at rest, with the potential range gained.
     tr = study.trajectory
     err = (tr.q[-1] - study.task.q_goal + math.pi) % (2 * math.pi) - math.pi
-    assert np.abs(err).max() < math.radians(25)
-    top = study.robot.position(study.task.q_goal)[1]
-    assert np.all(tr.x[-1000:, 1] > 0.95 * top)
-    assert np.abs(tr.qd[-1000:]).max() < 0.5
-    # Potential energy gained: 97% of the range from hanging to upright.
+    assert np.abs(err).max() < math.radians(5)
     gained = (tr.potential[-1] - tr.potential[0]) / energy_scale(study.robot)
-    assert gained > 0.97
+    assert gained == pytest.approx(1.0, abs=0.01)
 
 
 def test_shipped_policy_metadata_matches_its_simulation(study):
     meta = study.policy.metadata
     assert meta["payload_kg"] == 6.5
     assert meta["learning"]["command"].startswith("dynmanip lift --payload 6.5 --seed ")
-    assert meta["learning"]["seed"] == 1 and meta["learning"]["budget"] == 4000
+    assert meta["learning"]["seed"] == 3 and meta["learning"]["budget"] == 4000
     assert meta["success"] is lift_success(study.trajectory, study.task).success
     assert meta["cost"] == pytest.approx(study.cost, rel=1e-9)
 
