@@ -13,7 +13,7 @@ stage velocities, which (the torque being constant) is exactly
 ``tau_k . (q_{k+1} - q_k)``.  The energy balance ``E(t) - E(0) = W(t)`` then
 holds to the integrator's accuracy, which :attr:`Trajectory.energy_error`
 reports.  With zero torque the chiacchio3 arm with a 6.5 kg payload released
-from the horizontal keeps its total energy to about 6e-7 of
+from the horizontal keeps its total energy to about 3e-7 of
 :func:`energy_scale` over 4 s at the default ``dt = 1 ms`` (see the tests).
 
 Forward dynamics come from :meth:`Robot.forward_dynamics_unchecked`
