@@ -51,9 +51,10 @@ def test_only_the_adapter_imports_pinocchio():
     from pathlib import Path
 
     src = Path(dynmanip.__file__).parent
-    users = sorted(
-        str(p.relative_to(src))
-        for p in src.rglob("*.py")
-        if "import pinocchio" in p.read_text() or "from pinocchio" in p.read_text()
-    )
+
+    def imports_pinocchio(path):
+        lines = (ln.strip() for ln in path.read_text().splitlines())
+        return any(ln.startswith(("import pinocchio", "from pinocchio")) for ln in lines)
+
+    users = sorted(str(p.relative_to(src)) for p in src.rglob("*.py") if imports_pinocchio(p))
     assert users == ["robot.py"]
