@@ -81,16 +81,16 @@ def run(args: argparse.Namespace) -> int:
             f"--direction must have {robot.n} entries (joint space of {robot.name}), "
             f"got {args.direction.size}"
         )
+    states = {
+        "grid": args.grid,
+        "samples": args.samples,
+        "seed": args.seed,
+        "speed": args.speed,
+        "direction": args.direction,
+        "chunk_size": args.chunk_size,
+    }
     # Validate everything before any side effect (folder, progress bar, cluster).
-    sweep_spec(
-        robot,
-        grid=args.grid,
-        samples=args.samples,
-        seed=args.seed,
-        speed=args.speed,
-        direction=args.direction,
-        chunk_size=args.chunk_size,
-    )
+    sweep_spec(robot, **states)
     if args.bins < 1:
         raise CLIError(f"--bins must be a positive integer, got {args.bins}")
     if args.worst < 0:
@@ -113,15 +113,10 @@ def run(args: argparse.Namespace) -> int:
         with bar:
             result = sweep(
                 robot,
-                grid=args.grid,
-                samples=args.samples,
-                seed=args.seed,
-                speed=args.speed,
-                direction=args.direction,
+                **states,
                 bins=args.bins,
                 r_max=args.r_max,
                 worst=args.worst,
-                chunk_size=args.chunk_size,
                 client=client,
                 progress=bar.update,
             )
