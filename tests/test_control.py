@@ -97,6 +97,10 @@ def _write(tmp_path, data, name="bad.json"):
         (lambda d: d.__setitem__("format", "other/1"), "policy format must be"),
         (lambda d: d.pop("policy"), "no 'policy' object"),
         (lambda d: d["policy"].__setitem__("wrap", "yes"), "wrap must be true or false"),
+        (lambda d: d["policy"].__setitem__("t_switch", 10**400), "t_switch must be a number"),
+        (lambda d: d["policy"].__setitem__("kp1", [10**400, 1, 1]), "kp1 must be a list"),
+        (lambda d: d["policy"].__setitem__("t_switch", "1.0"), "t_switch must be a number"),
+        (lambda d: d["policy"].__setitem__("kp1", [True, 1, 1]), "kp1 must be a list"),
     ],
 )
 def test_bad_policy_files(policy, tmp_path, mutate, match):
@@ -120,6 +124,10 @@ def test_unreadable_files(tmp_path):
         SwitchingPDPolicy.from_json(_write(tmp_path, "{not json"))
     with pytest.raises(ValueError, match="must be a JSON object"):
         SwitchingPDPolicy.from_json(_write(tmp_path, "[1, 2]"))
+    latin = tmp_path / "latin.json"
+    latin.write_bytes(b'{"policy": "\xff"}')
+    with pytest.raises(ValueError, match="not UTF-8"):
+        SwitchingPDPolicy.from_json(latin)
 
 
 def test_negative_switch_time_rejected(policy):

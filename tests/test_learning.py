@@ -188,6 +188,16 @@ def test_cli_negative_payload(tmp_path, capsys):
     assert "--payload must be a finite non-negative" in _one_error_line(capsys)
 
 
+def test_cli_diverging_simulation_is_one_line(capsys):
+    """An absurd payload makes the integrator diverge: a clear error, not a traceback."""
+    from importlib import resources
+
+    policy = resources.files("dynmanip").joinpath("data", "case_c_policy.json")
+    rc = main(["lift", "--payload", "1e6", "--check", str(policy)])
+    assert rc == 2
+    assert "simulation diverged" in _one_error_line(capsys)
+
+
 def test_cli_unknown_robot(tmp_path, capsys):
     rc = main(["lift", "--robot", "puma", "--out", str(tmp_path), "--budget", "5"])
     assert rc == 2

@@ -239,9 +239,11 @@ class SwitchingPDPolicy:
         """
         path = Path(path)
         try:
-            text = path.read_text()
+            text = path.read_text(encoding="utf-8")
         except OSError as exc:
             raise ValueError(f"cannot read policy file {path}: {exc.strerror}") from None
+        except UnicodeDecodeError:
+            raise ValueError(f"policy file {path} is not UTF-8 text (JSON)") from None
         try:
             # NaN/Infinity literals are parsed so that they can be rejected by name.
             data = json.loads(text)
@@ -268,9 +270,13 @@ def _replace(policy: SwitchingPDPolicy, **changes) -> SwitchingPDPolicy:
 def _param_vector(name: str, value: Any, size: int | None = None) -> NDArray[np.float64]:
     if value is None:
         raise ValueError(f"{name} is missing (null)")
+    if isinstance(value, (str, bytes)) or (
+        isinstance(value, (list, tuple)) and any(isinstance(v, (bool, str)) for v in value)
+    ):
+        raise ValueError(f"{name} must be a list of numbers, got {value!r}")
     try:
         arr = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ValueError(f"{name} must be a list of numbers, got {value!r}") from None
     if arr.ndim != 1 or arr.size == 0:
         raise ValueError(f"{name} must be a non-empty list of numbers, got {value!r}")
@@ -282,11 +288,11 @@ def _param_vector(name: str, value: Any, size: int | None = None) -> NDArray[np.
 
 
 def _param_scalar(name: str, value: Any) -> float:
-    if value is None or isinstance(value, bool):
+    if value is None or isinstance(value, (bool, str, bytes)):
         raise ValueError(f"{name} must be a number, got {value!r}")
     try:
         v = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise ValueError(f"{name} must be a number, got {value!r}") from None
     if not math.isfinite(v):
         raise ValueError(f"{name} must be finite, got {value!r}")

@@ -36,7 +36,10 @@ def register(sub) -> None:
         help="no learning: simulate an existing policy file and print its cost and success",
     )
     parser.add_argument(
-        "--budget", type=int, default=4000, help="rollouts to spend on the search (4000)"
+        "--budget",
+        type=int,
+        default=4000,
+        help="rollouts to spend on the search (4000; rounded up to whole generations)",
     )
     parser.add_argument(
         "--workers",
