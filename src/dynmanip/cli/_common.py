@@ -17,6 +17,7 @@ __all__ = [
     "robot_from_args",
     "vector_arg",
     "dump_json",
+    "format_vector",
 ]
 
 
@@ -131,6 +132,18 @@ def robot_from_args(args: argparse.Namespace):
     if args.tau_limits is not None:
         robot = robot.with_limits(tau_limits=args.tau_limits)
     return robot
+
+
+def format_vector(arr, *, width: int = 9, sep: str = "  ") -> str:
+    """``[  1.0000  -2.5000]`` with 4 decimals; a matrix gives one such line per row.
+
+    Round-off below 5e-13 prints as 0, so no "-0.0000" appears.
+    """
+    a = np.atleast_1d(np.asarray(arr, dtype=float))
+    a = np.where(np.abs(a) < 5e-13, 0.0, a)
+    if a.ndim == 1:
+        return "[" + sep.join(f"{v:{width}.4f}" for v in a) + "]"
+    return "\n".join(format_vector(row, width=width, sep=sep) for row in a)
 
 
 def dump_json(obj: Any, stream=None) -> None:

@@ -4,9 +4,14 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
-from ._common import CLIError, add_robot_arguments, dump_json, robot_from_args, vector_arg
+from ._common import (
+    CLIError,
+    add_robot_arguments,
+    dump_json,
+    format_vector,
+    robot_from_args,
+    vector_arg,
+)
 
 
 def register(sub) -> None:
@@ -53,21 +58,13 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _fmt(arr) -> str:
-    a = np.atleast_1d(np.asarray(arr, dtype=float))
-    a = np.where(np.abs(a) < 5e-13, 0.0, a)  # no "-0.0000" from round-off
-    if a.ndim == 1:
-        return "[" + "  ".join(f"{v:9.4f}" for v in a) + "]"
-    return "\n".join(_fmt(row) for row in a)
-
-
 def format_analysis(result) -> str:
     """A readable multi-line table of a :class:`~dynmanip.analysis.CapabilityAnalysis`."""
     t = result.terms
     lines = [f"robot: {result.robot}", ""]
 
     def block(label: str, value, unit: str = "") -> None:
-        text = _fmt(value).splitlines()
+        text = format_vector(value).splitlines()
         head = f"{label:<22s}"
         lines.append(f"{head}{text[0]}  {unit}".rstrip())
         lines.extend(" " * 22 + row for row in text[1:])
@@ -107,5 +104,5 @@ def format_analysis(result) -> str:
     if result.directional is not None:
         d = result.directional
         value = "line misses the polytope" if d.max is None else f"{d.max:9.4f}  m/s^2"
-        lines.append(f"{'max along ' + _fmt(d.direction):<22s} {value}")
+        lines.append(f"{'max along ' + format_vector(d.direction):<22s} {value}")
     return "\n".join(lines)

@@ -6,7 +6,14 @@ import argparse
 
 import numpy as np
 
-from ._common import CLIError, add_robot_arguments, dump_json, robot_from_args, vector_arg
+from ._common import (
+    CLIError,
+    add_robot_arguments,
+    dump_json,
+    format_vector,
+    robot_from_args,
+    vector_arg,
+)
 
 
 def register(sub) -> None:
@@ -222,9 +229,8 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _fmt(v) -> str:
-    a = np.where(np.abs(np.asarray(v, dtype=float)) < 5e-13, 0.0, np.asarray(v, dtype=float))
-    return "[" + " ".join(f"{x:8.4f}" for x in a) + "]"
+def _vec(v) -> str:
+    return format_vector(v, width=8, sep=" ")
 
 
 def _num(v) -> str:
@@ -234,7 +240,7 @@ def _num(v) -> str:
 def format_posture(out: dict) -> str:
     """The text printed by ``dynmanip posture`` (without ``--json``)."""
     lines = [f"robot: {out['robot']}"]
-    lines.append(f"end-effector held at {_fmt(out['x'])} m; direction {_fmt(out['direction'])}")
+    lines.append(f"end-effector held at {_vec(out['x'])} m; direction {_vec(out['direction'])}")
     if out["method"] == "closed-form":
         lo, hi = out["q1_range"]
         lines.append(
@@ -252,7 +258,7 @@ def format_posture(out: dict) -> str:
         "the self-motion"
     )
     lines.append("")
-    width = max(len(_fmt(out["q0"])), 10)
+    width = max(len(_vec(out["q0"])), 10)
     lines.append(f"{'':22s}{'q (rad)':<{width}s}  {'stationary':>10s} {'moving':>9s}  m/s^2")
     rows = (
         ("best static posture", "static_best_q", "static_best_accel", "moving_at_static_best"),
@@ -263,7 +269,7 @@ def format_posture(out: dict) -> str:
             lines.append(f"{label:22s}the line along the direction misses every polytope")
             continue
         lines.append(
-            f"{label:22s}{_fmt(out[qkey]):<{width}s}  {_num(out[st]):>10s} {_num(out[mv]):>9s}"
+            f"{label:22s}{_vec(out[qkey]):<{width}s}  {_num(out[st]):>10s} {_num(out[mv]):>9s}"
         )
     if out.get("note"):
         lines.append(f"note: {out['note']}")

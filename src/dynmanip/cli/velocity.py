@@ -8,7 +8,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ._common import CLIError, add_robot_arguments, dump_json, robot_from_args, vector_arg
+from ._common import (
+    CLIError,
+    add_robot_arguments,
+    dump_json,
+    format_vector,
+    robot_from_args,
+    vector_arg,
+)
 
 
 def register(sub) -> None:
@@ -82,12 +89,6 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _fmt(arr) -> str:
-    a = np.atleast_1d(np.asarray(arr, dtype=float))
-    a = np.where(np.abs(a) < 5e-13, 0.0, a)
-    return "[" + "  ".join(f"{v:9.4f}" for v in a) + "]"
-
-
 def _speed(v: float) -> str:
     return "never (no velocity shrinks the radius)" if math.isinf(v) else f"{v:9.4f}"
 
@@ -99,29 +100,29 @@ def format_velocity(va, speed: float) -> str:
     names = "xyz" if va.H.shape[0] == 3 else "xy"
     lines = [
         f"robot: {va.robot}",
-        f"{'q':<26s}{_fmt(va.q)}  rad",
-        f"{'x (end-effector)':<26s}{_fmt(va.x)}  m",
-        f"{'x_grav':<26s}{_fmt(va.x_grav)}  m/s^2",
+        f"{'q':<26s}{format_vector(va.q)}  rad",
+        f"{'x (end-effector)':<26s}{format_vector(va.x)}  m",
+        f"{'x_grav':<26s}{format_vector(va.x_grav)}  m/s^2",
     ]
     if va.qd_scale is not None:
-        lines.append(f"{'qd_limits':<26s}{_fmt(va.qd_scale)}  rad/s")
+        lines.append(f"{'qd_limits':<26s}{format_vector(va.qd_scale)}  rad/s")
     lines += ["", "x_vel_k = qd^T H_k qd  (m/s^2 per (rad/s)^2):"]
     for k, Hk in enumerate(va.H):
-        rows = [_fmt(r) for r in Hk]
+        rows = [format_vector(r) for r in Hk]
         lines.append(f"  H_{names[k]:<22s}{rows[0]}")
         lines.extend(" " * 26 + r for r in rows[1:])
     lines += [
         "",
         f"{'tight beta (Eq. 19)':<26s}{b.beta:9.4f}  m/s^2 per (rad/s)^2  "
         f"(certified <= {b.upper:.6g})",
-        f"{'  attained at unit qd':<26s}{_fmt(b.qd)}",
-        f"{'  x_vel direction':<26s}{_fmt(b.direction)}",
+        f"{'  attained at unit qd':<26s}{format_vector(b.qd)}",
+        f"{'  x_vel direction':<26s}{format_vector(b.direction)}",
         "largest displacement along each task axis (unit qd):",
     ]
     for k, d in enumerate(va.map.axes):
         lines.append(
-            f"  +{names[k]}: {d.max:8.4f} at qd {_fmt(d.qd_max)}   "
-            f"-{names[k]}: {-d.min:8.4f} at qd {_fmt(d.qd_min)}"
+            f"  +{names[k]}: {d.max:8.4f} at qd {format_vector(d.qd_max)}   "
+            f"-{names[k]}: {-d.min:8.4f} at qd {format_vector(d.qd_min)}"
         )
     lines += [
         "",
