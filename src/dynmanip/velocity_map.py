@@ -44,7 +44,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_direction, check_matrix, check_torque_limits, check_vector
 from .capability import AccelerationPolytope, acceleration_polytope, acceleration_radius
-from .dynamics import torque_to_acceleration
+from .dynamics import gravity_bias, torque_to_acceleration
 from .zonotope import zonotope
 
 __all__ = [
@@ -1005,7 +1005,7 @@ def velocity_analysis(
     q = check_vector("q", q, robot.n)
     scale = _check_qd_scale(qd_scale, robot.n)
     J, M = robot.jacobian(q), robot.mass_matrix(q)
-    x_grav = -torque_to_acceleration(J, M) @ robot.gravity_torque(q)
+    x_grav = gravity_bias(J, M, robot.gravity_torque(q))
     H = velocity_hessians(robot, q)
     if scale is not None:
         H = scale_hessians(H, scale)
