@@ -112,20 +112,47 @@ def test_dask_sweep_equals_in_process(client, robot_name):
     assert local.to_dict() | {"scheduler": None} == remote.to_dict() | {"scheduler": None}
 
 
+class _RecordingClient:
+    """A distributed.Client that records what sweep() scatters and submits."""
+
+    def __init__(self, client):
+        self._client = client
+        self.scattered, self.submitted = [], []
+
+    def __getattr__(self, name):
+        return getattr(self._client, name)
+
+    def scatter(self, data, **kwargs):
+        self.scattered.append(data)
+        return self._client.scatter(data, **kwargs)
+
+    def submit(self, func, *args, **kwargs):
+        self.submitted.append(args)
+        return self._client.submit(func, *args, **kwargs)
+
+
 def test_dask_sends_the_robot_once_and_no_raw_arrays(client):
     """Tasks get a block number and a scattered robot; results are small statistics."""
+    from distributed import Future
+
+    from dynmanip.robot import Robot
+
     robot = chiacchio3()
-    res = sweep(robot, samples=2000, seed=0, chunk_size=100, chunks_per_block=5, client=client)
+    rec = _RecordingClient(client)
+    res = sweep(robot, samples=2000, seed=0, chunk_size=100, chunks_per_block=5, client=rec)
     assert res.spec.n_blocks == 4
+    # The robot is scattered once; every task gets the same future, a block number and no
+    # state arrays (states are generated on the workers from the seed).
+    assert len(rec.scattered) == 1 and isinstance(rec.scattered[0], Robot)
+    assert len(rec.submitted) == res.spec.n_blocks
+    for args in rec.submitted:
+        assert isinstance(args[0], Future)
+        assert args[0].key == rec.submitted[0][0].key
+        assert not any(isinstance(a, Robot) for a in args)
+        assert all(not isinstance(a, np.ndarray) or a.size <= 1000 for a in args)
+    assert sorted(args[2] for args in rec.submitted) == list(range(res.spec.n_blocks))
     # nothing of size N came back: the worst list is bounded by `worst`
     assert res.stats.worst_q.shape == (10, 3)
-    # every task graph key is a run_block task or the one scattered Robot
-    kinds = {str(k).split("-")[0] for k in client.run_on_scheduler(_task_names)}
-    assert kinds <= {"run_block", "Robot"}
-
-
-def _task_names(dask_scheduler=None):
-    return [ts.key for ts in dask_scheduler.tasks.values()]
 
 
 @pytest.mark.parametrize(
