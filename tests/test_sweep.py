@@ -211,3 +211,19 @@ def test_cli_sweep_direction_size_error(tmp_path, capsys):
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--direction must have 3 entries" in err[0]
+
+
+def test_per_thread_robot_copies_are_freed_with_the_robot():
+    """Regression: the per-thread cache held every swept robot forever (a leak on workers)."""
+    import gc
+    import weakref
+
+    from dynmanip.sweep import _robot_for_this_thread
+
+    robot = chiacchio3()
+    copy = _robot_for_this_thread(robot)
+    assert _robot_for_this_thread(robot) is copy and copy is not robot
+    ref = weakref.ref(robot)
+    del robot, copy
+    gc.collect()
+    assert ref() is None

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import threading
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -335,11 +336,13 @@ _LOCAL = threading.local()
 def _robot_for_this_thread(robot):
     # One pinocchio Data per (robot, thread): threaded Dask workers share the
     # scattered Robot, and pinocchio writes its scratch space on every call.
-    cache = _LOCAL.__dict__.setdefault("robots", {})
-    key = id(robot)
-    if key not in cache or cache[key][0] is not robot:
-        cache[key] = (robot, robot._thread_copy())
-    return cache[key][1]
+    # Weak keys: a robot that is no longer swept (or a scattered one the worker released)
+    # is freed together with its per-thread copy.
+    cache = _LOCAL.__dict__.setdefault("robots", weakref.WeakKeyDictionary())
+    copy = cache.get(robot)
+    if copy is None:
+        copy = cache[robot] = robot._thread_copy()
+    return copy
 
 
 def run_block(robot, spec: SweepSpec, block: int, edges, worst: int) -> SweepStats:
