@@ -30,13 +30,13 @@ import math
 import threading
 import weakref
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_direction
-from .batch import DEFAULT_CHUNK_SIZE, analyze_batch
+from .batch import DEFAULT_CHUNK_SIZE, analyze_terms_batch
 
 __all__ = ["SweepSpec", "SweepStats", "SweepResult", "sweep", "sweep_spec", "run_block"]
 
@@ -325,8 +325,15 @@ def sweep_spec(
 
 
 def _radii(robot, Q, QD, chunk_size):
-    moving = analyze_batch(robot, Q, QD, chunk_size=chunk_size, facets=False).radius
-    static = analyze_batch(robot, Q, None, chunk_size=chunk_size, facets=False).radius
+    """r* moving and at rest; the rest pass reuses M, G, J (only C and J_dot qd vanish)."""
+    moving, static = np.empty(Q.shape[0]), np.empty(Q.shape[0])
+    limits = {"tau_min": robot.tau_min, "tau_max": robot.tau_max, "facets": False}
+    for start in range(0, Q.shape[0], chunk_size):
+        rows = slice(start, start + chunk_size)
+        terms = robot.batch_terms(Q[rows], QD[rows])
+        moving[rows] = analyze_terms_batch(terms, **limits).radius
+        at_rest = replace(terms, C=np.zeros_like(terms.C), jdot_qdot=np.zeros_like(terms.jdot_qdot))
+        static[rows] = analyze_terms_batch(at_rest, **limits).radius
     return moving, static
 
 
