@@ -138,6 +138,31 @@ def test_parallel_generators_merge(rng):
         assert res.margin[i] == pytest.approx(single.margin, abs=TOL)
 
 
+@pytest.mark.parametrize(
+    ("bad_M", "message"),
+    [
+        (
+            np.array([[1.0, 5.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
+            "state 2: M must be symmetric",
+        ),
+        (-np.eye(3), "state 2: M must be positive definite"),
+        (np.diag([1.0, 1.0, 1e-20]), "state 2: M must be positive definite"),
+    ],
+)
+def test_batched_path_rejects_bad_mass_matrices_naming_the_state(bad_M, message, rng):
+    from dynmanip.batch import analyze_terms_batch
+    from dynmanip.dynamics import BatchTerms
+
+    N, n = 4, 3
+    M = np.broadcast_to(np.eye(n), (N, n, n)).copy()
+    M[2] = bad_M
+    zeros = np.zeros((N, n))
+    terms = BatchTerms(zeros, zeros, M, zeros, zeros, rng.normal(size=(N, 2, n)),
+                       np.zeros((N, 2)), np.zeros((N, 2)))  # fmt: skip
+    with pytest.raises(ValueError, match=message):
+        analyze_terms_batch(terms, tau_min=-np.ones(n), tau_max=np.ones(n))
+
+
 def test_singular_mass_matrix_is_rejected_by_the_single_state_path():
     arm = planar_chain([1.0, 1e-9, 1.0], [1.0, 1.0, 1.0], tau_limits=[10, 10, 10])
     with pytest.raises(ValueError, match="M must be positive definite"):

@@ -55,7 +55,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_direction, check_matrix, check_torque_limits
 from .capability import signed_margin
-from .dynamics import BatchTerms
+from .dynamics import BatchTerms, _check_positive_definite, _check_symmetric
 from .zonotope import RANK_RTOL, GenericFacets, _zonotope, generic_facets, max_facet_count
 
 __all__ = [
@@ -326,33 +326,22 @@ def _check_batch_terms(terms: BatchTerms) -> None:
             )
             raise ValueError(f"state {i}: {name} is not finite{hint}")
     M = terms.M
+    # Detect across the stack; name the first bad state with the single-state checks'
+    # own messages (and thresholds, which the detection mirrors).
     scale = np.maximum(1.0, np.abs(M).max(axis=(1, 2)))
     asym = np.abs(M - np.swapaxes(M, 1, 2)).max(axis=(1, 2)) > 1e-9 * scale
-    if asym.any():
-        raise ValueError(f"state {int(np.flatnonzero(asym)[0])}: M must be symmetric")
     with np.errstate(invalid="ignore"):
         try:
             diag = np.diagonal(np.linalg.cholesky(M), axis1=1, axis2=2)
+            not_pd = ~(diag.min(axis=1) > 1e-7 * diag.max(axis=1))  # NaN pivots count as bad
         except np.linalg.LinAlgError:  # numpy raises for the whole stack
-            diag = None
-    if (
-        diag is None
-        or np.any(~np.isfinite(diag))
-        or np.any(diag.min(axis=1) <= 1e-7 * diag.max(axis=1))
-    ):
-        bad = [i for i in range(M.shape[0]) if not _spd(M[i])]
-        raise ValueError(
-            f"state {bad[0] if bad else 0}: M must be positive definite; a singular mass matrix "
-            "usually means a moving link without mass or inertia"
-        )
-
-
-def _spd(M: NDArray[np.float64]) -> bool:
-    try:
-        d = np.diag(np.linalg.cholesky(M))
-    except np.linalg.LinAlgError:
-        return False
-    return bool(d.min() > 1e-7 * d.max())
+            not_pd = np.ones(M.shape[0], bool)
+    for i in np.flatnonzero(asym | not_pd):
+        try:
+            _check_symmetric(M[i])
+            _check_positive_definite(M[i])
+        except ValueError as exc:
+            raise ValueError(f"state {int(i)}: {exc}") from None
 
 
 def analyze_terms_batch(

@@ -79,16 +79,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2
     try:
         return int(args.func(args) or 0)
-    except ValueError as exc:
+    # ValueError: bad input; ArithmeticError: e.g. a simulation diverging for an absurd payload.
+    except (ValueError, ArithmeticError) as exc:
         message = " ".join(str(exc).split())
         sys.stderr.write(f"dynmanip {args.command}: error: {message}\n")
         return 2
     except BrokenPipeError:  # e.g. piped into `head`
         return 0
-    except ArithmeticError as exc:  # e.g. a simulation that diverges for an absurd payload
-        message = " ".join(str(exc).split())
-        sys.stderr.write(f"dynmanip {args.command}: error: {message}\n")
-        return 2
     except OSError as exc:  # an output folder that cannot be written, a file that vanished
         where = f": {exc.filename}" if exc.filename else ""
         sys.stderr.write(f"dynmanip {args.command}: error: {exc.strerror or exc}{where}\n")
