@@ -369,6 +369,9 @@ def run(out_dir: Path) -> StudyResult:
             )
         )
 
+    # Refining the zero crossing re-runs case A's sweep: do it once for summary and report.
+    # Refining the zero crossing re-runs case A's sweep: do it once for summary and report.
+    zero_actual = _first_zero(sweep.speed, sweep.actual_radius)
     summary = {
         "configuration": CASE_A_Q,
         "H": va.H,
@@ -392,13 +395,13 @@ def run(out_dir: Path) -> StudyResult:
         "sweep": {
             "violations": sweep.violations(),
             "min_margin": float(sweep.margin.min()),
-            "actual_zero_speed": _first_zero(sweep.speed, sweep.actual_radius),
+            "actual_zero_speed": zero_actual,
         },
         "case_c": case_c,
         "checks": checks,
     }
     files.append(write_json(out / "summary.json", summary))
-    report = _report(va, beta_sweep, sampled, sweep, case_c, checks)
+    report = _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual)
     return StudyResult(
         name="velocity-map",
         title="Beyond the paper: the velocity-bias map",
@@ -419,10 +422,9 @@ def _first_zero(speed, radius) -> float | None:
     return _refine_exit(chiacchio3(), sweep())
 
 
-def _report(va, beta_sweep, sampled, sweep, case_c, checks) -> str:
+def _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual) -> str:
     b, rob = va.map.beta, va.robustness
     Hx, Hy = va.H
-    zero_actual = _first_zero(sweep.speed, sweep.actual_radius)
 
     def mat(A):
         A = np.where(np.abs(A) < 5e-13, 0.0, A)  # no "-0.0000" from round-off
