@@ -13,7 +13,15 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import CapabilityAnalysis, VelocitySweep, analyze, velocity_sweep
-from ..report import Check, StudyResult, checks_table, save_figure, write_csv, write_json
+from ..report import (
+    Check,
+    StudyResult,
+    checks_table,
+    save_figure,
+    to_jsonable,
+    write_csv,
+    write_json,
+)
 from ..robot import Robot, chiacchio3
 
 __all__ = [
@@ -392,17 +400,11 @@ def run(out_dir: Path) -> StudyResult:
         name="case-a",
         title="Increasing velocity",
         out_dir=out_dir,
-        summary=to_summary(summary),
+        summary=to_jsonable(summary),
         report=report,
         checks=checks,
         files=files,
     )
-
-
-def to_summary(summary: dict) -> dict:
-    from ..report import to_jsonable
-
-    return to_jsonable(summary)
 
 
 def _report(r: CapabilityAnalysis, facts: dict, values: list[Check], claims: list[Check]) -> str:
