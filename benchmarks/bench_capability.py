@@ -6,9 +6,10 @@ seeded random states within the joint limits moving at |qd| = 1 rad/s.
 
 Three paths, in one run, on one core:
 
-* ``batched``  -- ``dynmanip.batch.analyze_batch(robot, Q, QD)``;
-* ``single``   -- ``dynmanip.analysis.analyze(robot, q, qd)`` in a Python loop
-  (which also gives vertices, faces, the gravity-only and kinematic ellipsoids);
+* ``batched``  -- ``dynmanip.analyze_batch(robot, Q, QD)``;
+* ``single``   -- ``dynmanip.analyze(robot, q, qd)`` in a Python loop (which
+  also gives the facets, the gravity-only ellipsoid and, when asked for, the
+  vertices and the kinematic ellipsoid);
 * ``peer``     -- what a user would write today: pinocchio terms in a loop,
   ``pycapacity.robot.acceleration_polytope(J, M, t_max, t_min, t_bias=C + G)``,
   the J_dot qd shift of its H-representation and vertices, r* = the smallest
@@ -62,7 +63,8 @@ def _peer_path(robot):
         warnings.simplefilter("ignore")
         from pycapacity.robot import acceleration_ellipsoid, acceleration_polytope
 
-    model, data, fid = robot._model, robot._model.createData(), robot._frame_id
+    model, fid = robot.pinocchio_model, robot.frame_id
+    data = model.createData()
     axes = list(robot.axes)
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     zeros = np.zeros(robot.n)
@@ -95,9 +97,7 @@ def _time(fn, repeat: int) -> tuple[float, object]:
 
 
 def bench_robot(name: str, counts: dict[str, int], repeat: int, seed: int) -> dict:
-    from dynmanip.analysis import analyze
-    from dynmanip.batch import analyze_batch
-    from dynmanip.robot import load_robot
+    from dynmanip import analyze, analyze_batch, load_robot
 
     robot = load_robot(name)
     Q, QD = _states(robot, max(counts.values()), seed)

@@ -1,11 +1,10 @@
-"""analyze() is the composition of the public building blocks, bit for bit.
+"""analyze() is the composition of the public building blocks.
 
-analyze() validates once at the boundary and then runs a private kernel
-(dynmanip.analysis._analysis) that skips the re-validation, shares one SVD
-call and the column norms, and calls numpy's LAPACK gufuncs directly
-(dynmanip._linalg).  These tests hold that fast path to the public functions
-it replaces -- with exact equality, because it does the same arithmetic -- and
-check that the boundary still rejects bad inputs with the same errors.
+analyze() checks its input once and runs the capability kernel
+(dynmanip.analysis._kernel.evaluate) on a stack of one state; analyze_batch()
+runs the same kernel on chunks.  These tests hold the kernel to the public
+functions it composes -- with exact equality, because it calls the same
+arithmetic -- and check what the boundary rejects and how it says so.
 """
 
 from __future__ import annotations
@@ -16,19 +15,14 @@ import warnings
 import numpy as np
 import pytest
 
-from dynmanip.analysis import analyze, analyze_terms
+from dynmanip.analysis import analyze, analyze_batch, analyze_terms
 from dynmanip.capability import acceleration_polytope, acceleration_radius, signed_margin
-from dynmanip.dynamics import (
-    _check_positive_definite,
-    _check_symmetric,
-    dynamics_terms,
-    gravity_bias,
-    velocity_bias,
-)
+from dynmanip.dynamics import dynamics_terms, gravity_bias, velocity_bias
 from dynmanip.ellipsoid import dynamic_manipulability_ellipsoid, kinematic_ellipsoid
-from dynmanip.robot import chiacchio3, load_robot, planar_chain
+from dynmanip.robot import RobotModel, chiacchio3, load_robot, planar_chain
 
 linalg = importlib.import_module("dynmanip._linalg")
+validation = importlib.import_module("dynmanip._validation")
 
 
 @pytest.fixture(scope="module")
@@ -58,9 +52,11 @@ def _states(robot, count, seed):
     return out + [(np.zeros(robot.n), np.zeros(robot.n))]  # a singular posture at rest
 
 
-def _same_ellipsoid(a, b):
-    for name in ("center", "axes", "radii"):
+def _same_ellipsoid(a, b, center_ulps=0):
+    for name in ("axes", "radii"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    scale = max(1.0, np.abs(b.center).max())
+    np.testing.assert_allclose(a.center, b.center, rtol=0, atol=center_ulps * 2.3e-16 * scale)
 
 
 @pytest.mark.parametrize("name", ["chiacchio3", "panda", "panda-asym", "planar5-asym", "one-joint"])
@@ -86,13 +82,39 @@ def test_analyze_equals_the_public_building_blocks(robots, name):
         _same_ellipsoid(
             a.ellipsoid, dynamic_manipulability_ellipsoid(t.J, t.M, **ell, x_bias=x_vel + x_grav)
         )
+        # analyze() moves the centre back by x_vel instead of building it again from x_grav
         _same_ellipsoid(
             a.ellipsoid_gravity_only,
             dynamic_manipulability_ellipsoid(t.J, t.M, **ell, x_bias=x_grav),
+            center_ulps=4,
         )
         _same_ellipsoid(a.kinematic_ellipsoid, kinematic_ellipsoid(t.J))
-        assert a.margin == signed_margin(P)
-        assert a.radius == acceleration_radius(P)
+        # outside the polytope the kernel's distance is in closed form, signed_margin's a
+        # bounded least-squares solve: equal to round-off
+        scale = max(1.0, abs(a.margin))
+        assert a.margin == pytest.approx(signed_margin(P), rel=1e-13, abs=1e-13 * scale)
+        assert a.radius == pytest.approx(acceleration_radius(P), rel=1e-13, abs=1e-13 * scale)
+
+
+@pytest.mark.parametrize("name", ["chiacchio3", "panda-asym", "one-joint"])
+def test_analyze_batch_rows_are_analyze(robots, name):
+    """One kernel: row i of the batch is analyze() at state i (same arithmetic, stacked)."""
+    robot = robots[name]
+    states = _states(robot, 9, seed=7)
+    Q, QD = np.array([s[0] for s in states]), np.array([s[1] for s in states])
+    batch = analyze_batch(robot, Q, QD, direction=np.ones(robot.m), polytopes=True)
+    for i, (q, qd) in enumerate(states):
+        a = analyze(robot, q, qd, direction=np.ones(robot.m))
+        np.testing.assert_allclose(batch.x_bias[i], a.x_bias, rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(batch.center[i], a.polytope.center, rtol=1e-12, atol=1e-12)
+        scale = max(1.0, abs(a.margin))
+        assert batch.margin[i] == pytest.approx(a.margin, rel=1e-12, abs=1e-12 * scale)
+        assert batch.rank[i] == a.polytope.rank
+        want = a.directional.max
+        got = batch.directional[i]
+        assert (want is None and np.isnan(got)) or got == pytest.approx(want, rel=1e-12)
+        P = batch.polytopes.item(i)
+        np.testing.assert_allclose(P.vertices, a.polytope.vertices, rtol=1e-12, atol=1e-9)
 
 
 def test_analyze_terms_is_the_same_kernel(robots):
@@ -110,59 +132,65 @@ def test_analyze_terms_is_the_same_kernel(robots):
         assert a.to_dict() == b.to_dict()
 
 
-class _DuckRobot:
-    """The Robot methods analyze() needs, and nothing private."""
+class _OwnModel:
+    """A robot model of one's own: the RobotModel protocol, delegating to a Robot.
 
-    def __init__(self, robot, broken=None):
+    ``broken`` names a term to replace by infinities at the states with
+    ``q[0] == Q0[0]``; ``tau_min``/``tau_max`` may be anything a user writes there.
+    """
+
+    def __init__(self, robot, broken=None, tau_min=None, tau_max=None):
         self._robot, self._broken = robot, broken
         self.name, self.n, self.m = robot.name, robot.n, robot.m
-        self.tau_min, self.tau_max = robot.tau_min, robot.tau_max
+        self.task_axes = robot.task_axes
+        self.q_min, self.q_max = robot.q_min, robot.q_max
+        self.tau_min = robot.tau_min if tau_min is None else tau_min
+        self.tau_max = robot.tau_max if tau_max is None else tau_max
 
-    def _value(self, name, value):
-        return np.full_like(value, np.inf) if name == self._broken else value
-
-    def mass_matrix(self, q):
-        return self._value("M", self._robot.mass_matrix(q))
-
-    def coriolis(self, q, qd):
-        return self._robot.coriolis(q, qd)
-
-    def gravity_torque(self, q):
-        return self._value("G", self._robot.gravity_torque(q))
-
-    def jacobian(self, q):
-        return self._value("J", self._robot.jacobian(q))
-
-    def jdot_qdot(self, q, qd):
-        return self._robot.jdot_qdot(q, qd)
+    def batch_terms(self, Q, QD=None, *, check_input=True):
+        terms = self._robot.batch_terms(Q, QD, check_input=check_input)
+        if self._broken is None:
+            return terms
+        bad = getattr(terms, self._broken).copy()
+        bad[np.asarray(Q)[:, 0] == Q0[0]] = np.inf
+        return terms.replace(**{self._broken: bad})
 
     def position(self, q):
         return self._robot.position(q)
 
-
-def test_any_object_with_the_robot_methods_gives_the_same_analysis(arm):
-    q, qd = np.array([0.3, -1.2, 0.4]), np.array([1.0, -0.5, 2.0])
-    assert analyze(_DuckRobot(arm), q, qd).to_dict() == analyze(arm, q, qd).to_dict()
+    def jacobian(self, q):
+        return self._robot.jacobian(q)
 
 
-@pytest.mark.parametrize("broken", ["M", "J", "G"])
-def test_non_finite_terms_are_named(arm, monkeypatch, broken):
-    q, qd = np.array([0.3, -1.2, 0.4]), np.array([1.0, -0.5, 2.0])
-    match = f"{broken} must contain only finite numbers"
+Q0, QD0 = np.array([0.3, -1.2, 0.4]), np.array([1.0, -0.5, 2.0])
+
+
+def test_a_model_of_ones_own_gives_the_same_analysis(arm):
+    own = _OwnModel(arm)
+    assert isinstance(own, RobotModel)
+    assert analyze(own, Q0, QD0).to_dict() == analyze(arm, Q0, QD0).to_dict()
+    lists = _OwnModel(arm, tau_min=arm.tau_min.tolist(), tau_max=arm.tau_max.tolist())
+    assert analyze(lists, Q0, QD0).to_dict() == analyze(arm, Q0, QD0).to_dict()
+
+
+@pytest.mark.parametrize(
+    "broken, match",
+    [
+        ("M", r"M is not finite at q = \[0.3, -1.2, 0.4\]"),
+        ("J", r"J is not finite at q = "),
+        ("G", "gravity is too large"),
+        ("C", r"qd is too large: the velocity terms C and J_dot qd overflow at qd = \[1.0"),
+        ("jdot_qdot", "qd is too large"),
+    ],
+)
+def test_non_finite_terms_are_named(arm, broken, match):
+    own = _OwnModel(arm, broken)
     with pytest.raises(ValueError, match=match):
-        analyze(_DuckRobot(arm, broken), q, qd)
-    # a Robot: the cheap finiteness test fails, the full checks name the argument
-    fused = type(arm)._state_terms
-    index = {"M": 0, "G": 2, "J": 3}[broken]
-
-    def poisoned(q, qd):
-        terms = list(fused(arm, q, qd))
-        terms[index] = np.full_like(terms[index], np.inf)
-        return tuple(terms)
-
-    monkeypatch.setattr(arm, "_state_terms", poisoned)
-    with pytest.raises(ValueError, match=match):
-        analyze(arm, q, qd)
+        analyze(own, Q0, QD0)
+    fine = Q0 + [0.5, 0.0, 0.0]
+    for chunk_size in (1, 2):  # the batch names the state by its row, whatever the chunks
+        with pytest.raises(ValueError, match="state 1: " + match):
+            analyze_batch(own, [fine, Q0], [QD0, QD0], chunk_size=chunk_size)
 
 
 @pytest.mark.parametrize(
@@ -174,20 +202,24 @@ def test_non_finite_terms_are_named(arm, monkeypatch, broken):
         ([-100.0, -30.0], [100.0, 30.0], "tau_min must have 3 entries"),
     ],
 )
-def test_robot_limits_are_checked_at_the_boundary(lo, hi, match):
-    robot = chiacchio3()
-    robot.tau_min, robot.tau_max = np.array(lo), np.array(hi)
+def test_limits_of_a_model_are_checked_at_the_boundary(arm, lo, hi, match):
+    own = _OwnModel(arm, tau_min=np.array(lo), tau_max=np.array(hi))
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no numpy warning on the way to the error
         with pytest.raises(ValueError, match=match):
-            analyze(robot, [0.1, 0.2, 0.3], [1.0, 1.0, 1.0])
+            analyze(own, Q0, QD0)
+        with pytest.raises(ValueError, match=match):
+            analyze_batch(own, [Q0], [QD0])
 
 
-def test_robot_limits_as_lists_are_accepted(arm):
-    robot = chiacchio3()
-    robot.tau_min, robot.tau_max = [-100, -30, -4], [100, 30, 4]
-    q, qd = [0.1, 0.2, 0.3], [1.0, 1.0, 1.0]
-    assert analyze(robot, q, qd).to_dict() == analyze(arm, q, qd).to_dict()
+def test_a_robots_limits_are_read_only(arm):
+    """A Robot checked its limits when it was built; they cannot be changed behind its back."""
+    with pytest.raises(AttributeError):
+        arm.tau_min = np.zeros(3)
+    with pytest.raises(ValueError, match="read-only"):
+        arm.tau_max[0] = -1.0
+    wider = arm.with_limits(tau_limits=2 * arm.tau_max)
+    np.testing.assert_array_equal(wider.tau_max, 2 * arm.tau_max)
 
 
 def test_linalg_helpers_equal_numpy_linalg(rng):
@@ -202,65 +234,46 @@ def test_linalg_helpers_equal_numpy_linalg(rng):
         stacked = linalg.svd(np.stack([A, 2.0 * A]))
         np.testing.assert_array_equal(stacked[0][0], want[0])
         np.testing.assert_array_equal(stacked[1][1], np.linalg.svd(2.0 * A)[1])
-        assert linalg.cholesky_diagonal(M) == np.linalg.cholesky(M).diagonal().tolist()
+        diag = linalg.cholesky_diagonal(np.stack([M, 3.0 * M]))
+        np.testing.assert_array_equal(diag[0], np.linalg.cholesky(M).diagonal())
+        np.testing.assert_array_equal(diag[1], np.linalg.cholesky(3.0 * M).diagonal())
         np.testing.assert_array_equal(linalg.solve(M, A.T), np.linalg.solve(M, A.T))
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        assert linalg.cholesky_diagonal(np.array([[1.0, 2.0], [2.0, 1.0]])) is None
+        indefinite = np.array([[[1.0, 0.0], [0.0, 1.0]], [[1.0, 2.0], [2.0, 1.0]]])
+        diag = linalg.cholesky_diagonal(indefinite)
+    np.testing.assert_array_equal(diag[0], [1.0, 1.0])
+    assert np.isnan(diag[1]).all()
 
 
-def test_mass_matrix_checks_keep_their_thresholds(rng):
+def test_mass_matrix_check_keeps_its_thresholds(rng):
+    check = validation.check_mass_matrix
     for _ in range(200):
         B = rng.normal(size=(4, 4))
-        M = B @ B.T * 10.0 ** rng.integers(-3, 4)
+        M = B @ B.T * 10.0 ** rng.integers(-3, 4) + 1e-2 * np.eye(4)
         M[0, 1] += rng.choice([0.5, 0.99, 1.01, 2.0]) * 1e-9 * max(1.0, np.abs(M).max())
         symmetric = np.allclose(M, M.T, rtol=0.0, atol=1e-9 * max(1.0, np.abs(M).max()))
         if symmetric:
-            _check_symmetric(M)
+            check(M)
         else:
             with pytest.raises(ValueError, match="M must be symmetric"):
-                _check_symmetric(M)
+                check(M)
     # positive definite, with the Cholesky diagonal spread just inside / outside 1e7
     for spread, ok in [(0.9e7, True), (1.1e7, False)]:
-        _check_positive_definite(np.diag([1.0, 1.0]))
         M = np.diag([1.0, spread**-2.0])
         if ok:
-            _check_positive_definite(M)
+            check(M)
         else:
             with pytest.raises(ValueError, match="M must be positive definite"):
-                _check_positive_definite(M)
+                check(M)
     with pytest.raises(ValueError, match="M must be positive definite"):
-        _check_positive_definite(np.array([[1.0, 2.0], [2.0, 1.0]]))
-
-
-@pytest.mark.parametrize("eps", [1e-2, 1e-4, 1e-6, 3e-7, 1e-7, 3e-8])
-def test_zonohedron_vertex_gap_bound_implies_the_gram_test(eps):
-    """The loop-free zonohedron skips its Gram-form vertex-gap test when a cheap
-    bound proves it passes; whenever it returns, that test must pass, and the
-    result must be the looping code's.  A short generator (eps times the
-    largest) puts vertices 2 |h| apart: below about 1e-6 the Gram-form test is
-    what sends the state to the looping code."""
-    zmod = importlib.import_module("dynmanip.zonotope")
-    rng = np.random.default_rng(int(-np.log10(eps) * 10))
-    returned = 0
-    for _ in range(30):
-        k = int(rng.integers(3, 8))
-        G = rng.normal(size=(3, k)) * rng.uniform(0.1, 100.0)
-        G[:, int(rng.integers(k))] *= eps
-        tol = zmod.RANK_RTOL * zmod._scale(G)
-        fast = zmod._zonohedron_generic(G, tol)
-        if fast is None:
-            continue
-        returned += 1
-        V = fast[0]
-        sq = np.einsum("ij,ij->i", V, V)
-        gap2 = sq[:, None] + sq[None, :] - 2.0 * (V @ V.T)
-        np.fill_diagonal(gap2, np.inf)
-        merge_tol = max(tol, 1e-12) * 10
-        assert gap2.min() > 3 * (2 * merge_tol) ** 2 + 1e-12 * sq.max()
-        slow = zmod._zonohedron(G, tol)
-        for a, b in zip(fast[:3], slow[:3]):
-            np.testing.assert_allclose(a, b, atol=1e-12 * zmod._scale(G), rtol=0)
-        assert [f.tolist() for f in fast[3]] == [f.tolist() for f in slow[3]]
-    if eps >= 1e-4:
-        assert returned >= 20  # the loop-free path is taken for these
+        check(np.array([[1.0, 2.0], [2.0, 1.0]]))
+    # a stack names its first bad state, whichever test it fails
+    good = np.eye(2)
+    for bad, what in [(np.array([[1.0, 2.0], [2.0, 1.0]]), "positive definite")]:
+        with pytest.raises(ValueError, match=f"state 2: M must be {what}"):
+            check(np.stack([good, good, bad, bad]))
+    many = np.repeat(good[None], 100, axis=0)  # above the small-stack shortcut
+    many[57] = [[1.0, 0.5], [0.0, 1.0]]
+    with pytest.raises(ValueError, match="state 57: M must be symmetric"):
+        check(many)

@@ -57,4 +57,4 @@ def test_only_the_adapter_imports_pinocchio():
         return any(ln.startswith(("import pinocchio", "from pinocchio")) for ln in lines)
 
     users = sorted(str(p.relative_to(src)) for p in src.rglob("*.py") if imports_pinocchio(p))
-    assert users == ["robot.py"]
+    assert users == ["robot/_models.py"]

@@ -1,10 +1,10 @@
 """Batched analysis equals the single-state analysis, state by state.
 
-The batched geometry (dynmanip.batch, dynmanip.zonotope.generic_facets) is a
-second implementation of what dynmanip.analysis.analyze computes one state at
-a time; these tests hold the two together to 1e-9 on seeded states of the
-planar arm and the Panda, in the inside, outside and degenerate cases, and
-check the loop-free zonotope path against the looping one it replaces.
+analyze_batch runs the capability kernel of analyze on stacks of states, in
+chunks, where generic and degenerate polytopes are built side by side; these
+tests hold its rows to analyze at the same state (to 1e-9) on seeded states of
+the planar arm and the Panda, in the inside, outside and degenerate cases, and
+every row of a stacked zonotope construction to its brute-force hull.
 """
 
 from __future__ import annotations
@@ -16,8 +16,13 @@ import pytest
 
 import dynmanip.robot as robot_mod
 from _reference import brute_force_zonotope
-from dynmanip.analysis import analyze, analyze_terms
-from dynmanip.batch import BatchAnalysis, analyze_batch, iter_analyze_batch
+from dynmanip.analysis import (
+    BatchAnalysis,
+    analyze,
+    analyze_batch,
+    analyze_terms,
+    iter_analyze_batch,
+)
 from dynmanip.robot import Robot, chiacchio3, load_robot, planar_chain
 
 zmod = importlib.import_module("dynmanip.zonotope")
@@ -115,7 +120,7 @@ def test_parallel_generators_merge(rng):
     Built from plain arrays (M = I, two equal Jacobian columns): a physical arm
     with two coincident joints would have a singular mass matrix.
     """
-    from dynmanip.batch import analyze_terms_batch
+    from dynmanip.analysis import analyze_terms_batch
     from dynmanip.dynamics import BatchTerms, DynamicsTerms
 
     N, n = 6, 3
@@ -150,7 +155,7 @@ def test_parallel_generators_merge(rng):
     ],
 )
 def test_batched_path_rejects_bad_mass_matrices_naming_the_state(bad_M, message, rng):
-    from dynmanip.batch import analyze_terms_batch
+    from dynmanip.analysis import analyze_terms_batch
     from dynmanip.dynamics import BatchTerms
 
     N, n = 4, 3
@@ -211,61 +216,53 @@ def test_bad_input_names_the_argument(kwargs, message):
         analyze_batch(chiacchio3(), **kwargs)
 
 
-# ----------------------------------------------------------- loop-free zonotopes
+# ------------------------------------------------------------- stacked zonotopes
 def _random_generators(rng, m, k, case):
     G = rng.normal(size=(m, k)) * rng.uniform(0.1, 100.0)
-    if case == "parallel" and k >= 2:
+    if case == "parallel":
         G[:, 1] = -2.0 * G[:, 0]
-    if case == "coplanar" and k >= 3 and m == 3:
+    if case == "coplanar" and m == 3:
         G[:, 2] = G[:, 0] - 0.3 * G[:, 1]
-    if case == "zero" and k >= 2:
+    if case == "zero":
         G[:, -1] = 0.0
+    if case.startswith("short"):  # one generator eps times the others: vertices 2 |h| apart
+        G[:, int(rng.integers(k))] *= float(case.split("-", 1)[1])
     return G
 
 
-@pytest.mark.parametrize("m", [2, 3])
-@pytest.mark.parametrize("case", ["generic", "parallel", "coplanar", "zero"])
-def test_generic_path_equals_looping_path(m, case):
-    """zonotope() takes the loop-free path where it can; it must agree with the loops."""
-    # A fixed seed per case (str hashes are salted per run, so hash() would not be one).
-    cases = ["generic", "parallel", "coplanar", "zero"]
-    rng = np.random.default_rng(1000 * m + cases.index(case))
-    used_fast = 0
-    for _ in range(40):
-        k = int(rng.integers(m, 8))
-        G = _random_generators(rng, m, k, case)
-        tol = zmod.RANK_RTOL * zmod._scale(G)
-        if np.linalg.matrix_rank(G) < m:
-            continue
-        if m == 2:
-            fast, slow = zmod._polygon_generic(G, tol), zmod._polygon(G, tol)
-        else:
-            fast, slow = zmod._zonohedron_generic(G, tol), zmod._zonohedron(G, tol)
-        if fast is None:
-            continue
-        used_fast += 1
-        for a, b in zip(fast[:3], slow[:3]):
-            np.testing.assert_allclose(a, b, atol=1e-12 * zmod._scale(G), rtol=0)
-        if m == 3:
-            assert [f.tolist() for f in fast[3]] == [f.tolist() for f in slow[3]]
-    if case == "generic":
-        assert used_fast >= 30
-    elif case in ("parallel", "zero"):
-        assert used_fast == 0  # these must go through the loops
+CASES = ["generic", "parallel", "coplanar", "zero", "short-1e-2", "short-1e-5", "short-3e-8"]
 
 
 @pytest.mark.parametrize("m", [2, 3])
-def test_generic_facets_against_brute_force_hull(m):
-    rng = np.random.default_rng(40 + m)
-    G = rng.normal(size=(6, m, 5))
-    f = zmod.generic_facets(G, zmod.RANK_RTOL * np.linalg.norm(G, axis=1).max(axis=1))
-    assert f.ok.all()
-    for i in range(6):
-        verts, _, _ = brute_force_zonotope(G[i])
-        # every hull vertex satisfies every facet, and each facet is tight at some vertex
-        slack = f.offsets[i][None, :] - verts @ f.normals[i].T
-        assert slack.min() > -1e-9
-        np.testing.assert_allclose(slack.min(axis=0), 0.0, atol=1e-9)
+@pytest.mark.parametrize("case", CASES)
+def test_a_stack_of_zonotopes_is_its_brute_force_hulls(m, case):
+    """zonotope_batch builds the generic rows of a stack together and the others (zero,
+    parallel, coplanar generators) one by one; mixed in one stack, every row must be the
+    hull of its 2^k corners, and the same as the zonotope built alone."""
+    rng = np.random.default_rng(1000 * m + CASES.index(case))  # fixed: str hashes are salted
+    k = 5
+    G = np.stack([_random_generators(rng, m, k, case if i % 2 else "generic") for i in range(24)])
+    C = rng.normal(size=(24, m)) * 10.0
+    batch = zmod.zonotope_batch(G, C, vertices=True)
+    for i in range(24):
+        scale = np.abs(G[i]).max() + np.abs(C[i]).max()
+        verts, normals, offsets = brute_force_zonotope(G[i], C[i])
+        f = int(batch.facet_count[i])
+        assert f == normals.shape[0], f"row {i}: {f} facets, the hull has {normals.shape[0]}"
+        slack = batch.offsets[i, :f][None, :] - verts @ batch.normals[i, :f].T
+        assert slack.min() > -1e-9 * scale  # every corner of the hull inside every facet
+        np.testing.assert_allclose(slack.min(axis=0), 0.0, atol=1e-9 * scale)  # all tight
+        ours = batch.vertices[i]
+        assert ours.shape == verts.shape
+        gap = np.linalg.norm(ours[:, None, :] - verts[None, :, :], axis=2)
+        assert gap.min(axis=1).max() < 1e-9 * scale  # the same vertex set
+        alone = zmod.zonotope(G[i], C[i])
+        np.testing.assert_allclose(alone.offsets, batch.offsets[i, :f], rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(alone.normals, batch.normals[i, :f], rtol=0, atol=1e-12)
+    generic = batch.generic
+    assert generic[::2].all()  # random generators are in generic position
+    if case in ("parallel", "zero") or (case == "coplanar" and m == 3):
+        assert not generic[1::2].any()
 
 
 def test_asymmetric_limits_and_task_axes(panda):

@@ -8,10 +8,17 @@ import numpy as np
 import pytest
 
 from dynmanip import analyze, chiacchio3
+from dynmanip.plotting import figure1
 from dynmanip.studies import case_a
+from dynmanip.studies.paper import CASE_A_PRINTED as PAPER
+from dynmanip.studies.paper import CASE_A_Q, PRINTED_ROUNDING
 
-Q = [np.pi / 2, -np.pi / 2, -np.pi / 2]
-ROUND = 0.0005 + 1e-12
+Q = [np.pi / 2, -np.pi / 2, -np.pi / 2]  # written out: the study's constant is checked below
+ROUND = PRINTED_ROUNDING + 1e-12
+
+
+def test_the_studys_posture_is_the_papers():
+    np.testing.assert_array_equal(CASE_A_Q, Q)
 
 
 @pytest.fixture(scope="module")
@@ -21,17 +28,17 @@ def at_w1():
 
 @pytest.mark.parametrize("name", ["M", "C", "J"])
 def test_printed_terms_within_rounding(at_w1, name):
-    np.testing.assert_allclose(getattr(at_w1.terms, name), case_a.PAPER[name], atol=ROUND, rtol=0)
+    np.testing.assert_allclose(getattr(at_w1.terms, name), PAPER[name], atol=ROUND, rtol=0)
 
 
 def test_printed_jqd_is_really_jdot_qdot(at_w1):
     t = at_w1.terms
-    np.testing.assert_allclose(t.jdot_qdot, case_a.PAPER["Jqd_label"], atol=ROUND, rtol=0)
-    assert np.abs(t.J @ t.qd - case_a.PAPER["Jqd_label"]).max() > 1.0  # the label is wrong
+    np.testing.assert_allclose(t.jdot_qdot, PAPER["Jqd_label"], atol=ROUND, rtol=0)
+    assert np.abs(t.J @ t.qd - PAPER["Jqd_label"]).max() > 1.0  # the label is wrong
 
 
 def test_printed_velocity_bias_within_rounding(at_w1):
-    np.testing.assert_allclose(at_w1.x_vel, case_a.PAPER["x_vel"], atol=ROUND, rtol=0)
+    np.testing.assert_allclose(at_w1.x_vel, PAPER["x_vel"], atol=ROUND, rtol=0)
 
 
 def test_printed_gravity_implies_g_9_82():
@@ -39,8 +46,8 @@ def test_printed_gravity_implies_g_9_82():
     G981 = chiacchio3().gravity_torque(Q)
     G982 = chiacchio3(gravity=9.82).gravity_torque(Q)
     assert G981[0] == pytest.approx(1.28 * 9.81) and G981[0] == pytest.approx(G981[1])
-    assert np.abs(G981 - case_a.PAPER["G"]).max() > 0.01
-    np.testing.assert_allclose(G982, case_a.PAPER["G"], atol=0.001, rtol=0)
+    assert np.abs(G981 - PAPER["G"]).max() > 0.01
+    np.testing.assert_allclose(G982, PAPER["G"], atol=0.001, rtol=0)
 
 
 def test_beta_and_figure2_claims():
@@ -77,7 +84,7 @@ def test_reproduce_case_a_writes_figures_data_and_report(tmp_path):
 def test_figure1_draws_polytope_ellipsoids_and_markers(at_w1):
     import matplotlib.pyplot as plt
 
-    fig = case_a.figure1(chiacchio3(), at_w1)
+    fig = figure1(at_w1, chiacchio3().link_points(Q)[:, :2])
     ax = fig.axes[0]
     labels = [p.get_label() for p in ax.patches]
     assert labels == [

@@ -14,6 +14,8 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
+from dynmanip.analysis import analyze  # noqa: E402
+from dynmanip.plotting import plot_capability_sweep, plot_posture_panel  # noqa: E402
 from dynmanip.robot import chiacchio3  # noqa: E402
 from dynmanip.studies import (
     CASES,  # noqa: E402
@@ -109,6 +111,23 @@ def test_checks_all_agree(result):
     assert "twofold" in names and "vertex" in names
 
 
+def test_optima_recompute_from_the_public_api(result):
+    """Not the study's own flags: the reported optima, evaluated again from scratch."""
+    from dynmanip.redundancy import self_motion_velocity
+
+    robot, s = chiacchio3(), result.summary
+    for key, accel, moving in (
+        ("static_best_q", "static_best_accel", False),
+        ("moving_best_q", "moving_best_accel", True),
+    ):
+        q = np.array(s[key])
+        # the end-effector is where the study's start q = [pi/2, -pi/2, -pi/2] puts it
+        np.testing.assert_allclose(robot.position(q), [0.8, 0.5], atol=1e-9)
+        qd = self_motion_velocity(robot.jacobian(q), 0, 1.0) if moving else None
+        a = analyze(robot, q, qd, direction=[-1.0, 0.0])
+        assert a.directional.max == pytest.approx(s[accel], rel=1e-9), key
+
+
 def test_extrema_at_vertex_changes(result):
     for cond in ("static", "moving"):
         ex = result.summary["extrema"][cond]
@@ -166,17 +185,15 @@ def test_plot_posture_panel_draws_line_to_polytope_boundary():
     robot = chiacchio3()
     q = np.array([np.pi / 2, -np.pi / 2, -np.pi / 2])
     qd = np.array([1.0, -1.0, 2.0])
+    a = analyze(robot, q, qd, direction=[-1, 0])
     fig, ax = plt.subplots()
-    out = case_b.plot_posture_panel(robot, q, qd, ax, scale=0.01, title="t")
+    out = plot_posture_panel(a, robot.link_points(q)[:, :2], ax, scale=0.01, title="t")
     assert out is ax
     line = [ln for ln in ax.get_lines() if ln.get_label() == "largest leftward acceleration"]
     assert len(line) == 1
     xs, ys = line[0].get_data()
     assert xs[0] == pytest.approx(0.8) and ys[0] == pytest.approx(0.5)
     assert ys[1] == pytest.approx(0.5)  # horizontal
-    from dynmanip.analysis import analyze
-
-    a = analyze(robot, q, qd, direction=[-1, 0])
     assert (xs[0] - xs[1]) / 0.01 == pytest.approx(a.directional.max, rel=1e-9)
     labels = [p.get_label() for p in ax.patches]
     assert "acceleration polytope" in labels and "ellipsoid, gravity only (robot at rest)" in labels
@@ -185,8 +202,9 @@ def test_plot_posture_panel_draws_line_to_polytope_boundary():
 
 
 def test_plot_posture_panel_stationary_has_no_gravity_ellipsoid():
+    robot, q = chiacchio3(), np.array([1.6, -1.6, -1.4])
     fig, ax = plt.subplots()
-    case_b.plot_posture_panel(chiacchio3(), [1.6, -1.6, -1.4], None, ax)
+    plot_posture_panel(analyze(robot, q, direction=[-1, 0]), robot.link_points(q)[:, :2], ax)
     labels = [p.get_label() for p in ax.patches]
     assert labels == ["acceleration polytope", "ellipsoid, same correction as the polytope"]
     plt.close(fig)
@@ -198,9 +216,7 @@ def test_plot_capability_sweep_artists():
     mv = st.copy()
     mv[-1] = np.nan
     fig, ax = plt.subplots()
-    out = case_b.plot_capability_sweep(
-        q1, st, mv, ax, marks=[(1.5, 50.0, "(a)")], q1_range=(1.0, 2.0)
-    )
+    out = plot_capability_sweep(q1, st, mv, ax, marks=[(1.5, 50.0, "(a)")], q1_range=(1.0, 2.0))
     assert out is ax
     labels = [ln.get_label() for ln in ax.get_lines()]
     assert "stationary" in labels and any(lab.startswith("moving") for lab in labels)

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from _reference import PlanarChainLagrangian, zonotope_contains
-from dynmanip.learning import lift_success
+from dynmanip.lift import lift_success
 from dynmanip.robot import CHIACCHIO3_LENGTHS, CHIACCHIO3_MASSES
 from dynmanip.simulation import energy_scale
 from dynmanip.studies import case_c

@@ -149,3 +149,21 @@ def test_console_script_entry_point():
     assert out.stderr.strip().splitlines() == [
         "dynmanip analyze: error: --q must have 3 entries for chiacchio3, got 2"
     ]
+
+
+@pytest.mark.parametrize(
+    ("message", "translated"),
+    [
+        ("q must have 3 entries for chiacchio3, got 2", "--q must have 3 entries for chiacchio3"),
+        ("state 4: qd is too large: ...", "state 4: --qd is too large: ..."),
+        ("tau_limits must be positive, got [1.0]", "--tau-limits must be positive"),
+        ("q0: bad", "--q: bad"),
+        ("M must be positive definite", "M must be positive definite"),  # not an option
+        ("the polytope overflows", "the polytope overflows"),  # no leading argument name
+    ],
+)
+def test_library_messages_are_told_in_option_terms(message, translated):
+    from dynmanip.cli import in_option_terms
+
+    options = {"q": "--q", "qd": "--qd", "tau_limits": "--tau-limits", "q0": "--q"}
+    assert in_option_terms(message, options).startswith(translated)

@@ -39,6 +39,7 @@ def test_json_keys_and_values_match_library(capsys):
     assert H.shape == (2, 3, 3)
     va = velocity_analysis(chiacchio3(), [np.pi / 2, -np.pi / 2, -np.pi / 2])
     np.testing.assert_allclose(H, va.H, atol=1e-12)
+    # regression values (the library's, checked independently in test_velocity_map.py)
     assert out["beta"] == pytest.approx(1.3083848, abs=1e-6)
     assert out["robust_radius"] == pytest.approx(va.robustness.radius(5.5))
     assert 0 < out["robust_radius"] < out["stationary_radius"]

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from dynmanip.control import POLICY_FORMAT, SwitchingPDPolicy
+from dynmanip.lift import POLICY_FORMAT, SwitchingPDPolicy
 
 
 @pytest.fixture

@@ -102,8 +102,7 @@ def test_gravity_is_configurable():
 def test_one_joint_arm_has_a_matrix_jacobian():
     # Regression: pinocchio returns a (6,) vector for a one-joint arm's frame
     # Jacobian; J must still be (m, 1) in every path (single, fused, batched).
-    from dynmanip.analysis import analyze
-    from dynmanip.batch import analyze_batch
+    from dynmanip.analysis import analyze, analyze_batch
 
     arm = planar_chain([1.0], [2.0], tau_limits=[5.0])
     q, qd = np.array([0.3]), np.array([1.5])

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from dynmanip.cli import main
-from dynmanip.control import SwitchingPDPolicy
-from dynmanip.learning import (
+from dynmanip.lift import (
     LiftTask,
     PolicyEncoding,
+    SwitchingPDPolicy,
     initial_policy,
     lift_cost,
     lift_success,

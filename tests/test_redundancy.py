@@ -24,6 +24,7 @@ from dynmanip.redundancy import (
     posture_search,
     project_to_position,
     refine_posture,
+    self_motion,
     self_motion_velocity,
     trace_self_motion,
 )
@@ -317,6 +318,66 @@ def test_continuation_bad_input(arm, arm4):
         trace_self_motion(arm, Q0, drive=3)
     with pytest.raises(ValueError, match="q0"):
         trace_self_motion(arm4, Q0)
+
+
+def test_self_motion_chooses_the_closed_form_for_a_planar_three_link_arm(arm):
+    sm = planar3_self_motion(arm.lengths, Q0)
+    curve = self_motion(arm, Q0, points=50)
+    assert curve.method == "closed-form" and curve.closed and len(curve) == 100
+    assert curve.describe() == {
+        "method": "closed-form",
+        "branch": "both (the whole loop)",
+        "q1_range": [sm.q1_min, sm.q1_max],
+        "q1_ends": list(sm.ends),
+    }
+    np.testing.assert_allclose(fk(arm.lengths, curve.q), np.tile(arm.position(Q0), (100, 1)))
+    # the ends, where driving joint 1 needs unbounded speeds, are not sampled
+    assert sm.q1_min < curve.q[:, 0].min() and curve.q[:, 0].max() < sm.q1_max
+    start = self_motion(arm, Q0, points=50, branch="start")
+    other = self_motion(arm, Q0, points=50, branch="other")
+    assert set(start.elbow) == {sm.elbow} and set(other.elbow) == {-sm.elbow}
+    np.testing.assert_array_equal(curve.q[:50], start.q)
+    np.testing.assert_array_equal(curve.q[50:], other.q[::-1])
+    assert not start.closed and start.branch.endswith("(the start's)")
+
+
+def test_self_motion_traces_other_arms_by_continuation(arm4):
+    q0 = np.array([0.3, 0.6, -1.0, 0.7])
+    curve = self_motion(arm4, q0, step=0.03)
+    direct = trace_self_motion(arm4, q0, step=0.03)
+    np.testing.assert_array_equal(curve.q, direct.q)
+    info = curve.describe()
+    assert info["method"] == "continuation" and info["step"] == 0.03
+    assert info["max_position_error"] < 1e-9 and info["closed"] == curve.closed
+
+
+def test_self_motion_within_a_range_of_the_drive_joint(arm):
+    curve = self_motion(arm, Q0, points=200)
+    lo, hi = np.quantile(curve.q[:, 0], [0.2, 0.6])
+    kept, one_piece = curve.within(0, lo, hi)
+    assert np.all((kept[:, 0] >= lo) & (kept[:, 0] <= hi))
+    assert not one_piece  # a q1 window cuts the loop on both branches: two pieces
+    start = self_motion(arm, Q0, points=200, branch="start")
+    kept, one_piece = start.within(0, lo, hi)
+    assert one_piece and len(kept) > 50
+    everything, one_piece = curve.within(0, -10.0, 10.0)
+    assert one_piece and len(everything) == len(curve)
+    with pytest.raises(ValueError, match="no configuration of the self-motion has joint 1"):
+        curve.within(0, 5.0, 6.0)
+
+
+def test_self_motion_bad_input(arm, arm4):
+    four = planar_chain([1.0, 0.8, 0.5, 0.3], [1, 1, 1, 1], tau_limits=[10, 10, 5, 5])
+    with pytest.raises(ValueError, match="2 degrees of redundancy"):
+        self_motion(four, [0.3, 0.4, 0.5, 0.6])
+    with pytest.raises(ValueError, match="branch must be one of both, start, other"):
+        self_motion(arm, Q0, branch="left")
+    with pytest.raises(ValueError, match="points must be a positive integer"):
+        self_motion(arm, Q0, points=0)
+    with pytest.raises(ValueError, match="q0 must have 4 entries"):
+        self_motion(arm4, Q0)
+    with pytest.raises(ValueError, match="drive"):
+        self_motion(arm, Q0, drive=3)
 
 
 def test_project_to_position(arm):

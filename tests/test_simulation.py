@@ -124,8 +124,8 @@ def test_trajectory_shape(arm):
     [
         ({"q0": [0, 0]}, "q0 must have 3 entries"),
         ({"q0": [0, 0, float("nan")]}, "q0 must contain only finite"),
-        ({"duration": -1.0}, "duration must be a positive"),
-        ({"dt": 0.0}, "dt must be a positive"),
+        ({"duration": -1.0}, "duration must be a finite positive"),
+        ({"dt": 0.0}, "dt must be a finite positive"),
         ({"dt": 2.0}, "dt must not exceed duration"),
         ({"policy": lambda t, q, qd: np.zeros(2)}, r"policy must return a torque of shape \(3,\)"),
         ({"policy": lambda t, q, qd: np.full(3, np.nan)}, "non-finite torque"),

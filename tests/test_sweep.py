@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from distributed import Client, LocalCluster
 
-from dynmanip.batch import analyze_batch
+from dynmanip.analysis import analyze_batch
 from dynmanip.cli import main
 from dynmanip.robot import chiacchio3, load_robot
 from dynmanip.sweep import SweepStats, sweep, sweep_spec
@@ -213,17 +213,24 @@ def test_cli_sweep_direction_size_error(tmp_path, capsys):
     assert len(err) == 1 and "--direction must have 3 entries" in err[0]
 
 
-def test_per_thread_robot_copies_are_freed_with_the_robot():
-    """Regression: the per-thread cache held every swept robot forever (a leak on workers)."""
+def test_one_robot_serves_many_threads():
+    """The sweep's threads share one Robot: each thread has its own pinocchio Data, so
+    concurrent evaluations give the serial answers (and no per-thread copy of the robot
+    is kept alive after the robot itself is gone)."""
     import gc
     import weakref
-
-    from dynmanip.sweep import _robot_for_this_thread
+    from concurrent.futures import ThreadPoolExecutor
 
     robot = chiacchio3()
-    copy = _robot_for_this_thread(robot)
-    assert _robot_for_this_thread(robot) is copy and copy is not robot
+    rng = np.random.default_rng(5)
+    chunks = [(rng.uniform(-3, 3, (200, 3)), rng.normal(size=(200, 3))) for _ in range(8)]
+    serial = [robot.batch_terms(Q, QD) for Q, QD in chunks]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        parallel = list(pool.map(robot.batch_terms, *zip(*chunks)))
+    for a, b in zip(serial, parallel):
+        for name in ("M", "C", "G", "J", "jdot_qdot", "x"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     ref = weakref.ref(robot)
-    del robot, copy
+    del robot, serial, parallel
     gc.collect()
     assert ref() is None

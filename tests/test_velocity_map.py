@@ -27,12 +27,14 @@ from dynmanip import (  # noqa: E402
     dynamics_terms,
     planar_chain,
 )
-from dynmanip.velocity_map import (  # noqa: E402
-    check_hessians,
-    directional_displacement,
+from dynmanip.plotting import (  # noqa: E402
     plot_robust_radius,
     plot_velocity_bias_set,
     plot_velocity_manipulability,
+)
+from dynmanip.velocity_map import (  # noqa: E402
+    check_hessians,
+    directional_displacement,
     polarize_quadratic,
     robust_polygon,
     robustness_along,
@@ -163,6 +165,7 @@ def test_tight_beta_case_a_bounds_samples_and_paper(arm):
     along = np.linalg.norm(x_vel_from_hessians(H, np.ones(3) / np.sqrt(3)))
     assert round(along, 2) == 1.28
     assert along < b.beta
+    # regression value: our own beta, bounded by the samples above; guards against drift
     np.testing.assert_allclose(b.beta, 1.30838476, atol=1e-7)
 
 
@@ -410,6 +413,8 @@ def test_safe_speed_consistent_with_radius_curve(arm, spatial3, fraction):
 
 def test_case_a_safe_speed_value(arm):
     rob = velocity_analysis(arm, CASE_A_Q).robustness
+    # regression values of our own output; the closed forms behind them are checked
+    # against sampled polytopes in test_robust_radius_* above
     np.testing.assert_allclose(rob.stationary_radius, 18.0835586, atol=1e-6)
     np.testing.assert_allclose(rob.safe_speed, 5.1368813, atol=1e-6)
     np.testing.assert_allclose(rob.zero_speed, 5.7848323, atol=1e-6)
@@ -524,7 +529,7 @@ def test_robustness_along_random_spatial_states(spatial3):
 
 
 def test_robustness_along_validation(arm):
-    with pytest.raises(ValueError, match="same number of rows"):
+    with pytest.raises(ValueError, match=r"QD must have the shape of Q \(3, 3\)"):
         robustness_along(arm, np.zeros((3, 3)), np.zeros((2, 3)))
     with pytest.raises(ValueError, match="QD must have shape"):
         robustness_along(arm, np.zeros((3, 3)), np.zeros((3, 2)))

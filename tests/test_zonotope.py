@@ -149,3 +149,22 @@ def test_bad_input_is_rejected():
         zonotope([[1.0, np.nan], [0.0, 1.0]])
     with pytest.raises(ValueError, match="center"):
         zonotope(np.eye(2), [1.0, 2.0, 3.0])
+
+
+def test_vertices_are_enumerated_when_first_asked_for(rng):
+    """A batch item built without vertices gets the same vertices on demand, once."""
+    from dynmanip.zonotope import zonotope_batch
+
+    for m in (2, 3):
+        G = rng.normal(size=(4, m, 5))
+        C = rng.normal(size=(4, m))
+        batch = zonotope_batch(G, C)  # facets only
+        assert batch.vertices is None
+        for i in range(4):
+            z = batch.item(i)
+            eager = zonotope(G[i], C[i])
+            assert "vertices" not in z.__dict__  # nothing enumerated yet
+            _same_point_sets(z.vertices, eager.vertices, atol=1e-12)
+            assert z.vertices is z.vertices  # cached
+            if m == 3:
+                assert [f.tolist() for f in z.faces] == [f.tolist() for f in eager.faces]

@@ -1,26 +1,67 @@
-"""Input checks shared by the public functions.
+"""Argument checks: the one home of input validation.
 
 Every public function validates its inputs here, at the boundary, so that the
 geometry below can assume finite float64 arrays of the right shape.  Each check
-raises :class:`ValueError` naming the argument and what was expected.
+raises :class:`ValueError` naming the argument and what was expected, and
+returns the validated value (float64 arrays, Python numbers).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _linalg
+
 __all__ = [
+    "StateError",
     "check_vector",
+    "check_joint_vector",
     "check_matrix",
     "check_square",
+    "check_states",
     "check_torque_limits",
     "check_direction",
+    "check_mass_matrix",
+    "check_positive_int",
+    "check_number",
+    "check_fraction",
 ]
+
+SYMMETRY_RTOL = 1e-9
+"""A mass matrix may differ from its transpose by this much of its largest entry."""
+
+CONDITION_RTOL = 1e-7
+"""A mass matrix whose Cholesky diagonal spreads by more than this factor (condition
+number about 1e14) counts as singular."""
+
+
+class StateError(ValueError):
+    """Bad terms at one state of a stack; the message names the state when there are several.
+
+    Attributes
+    ----------
+    reason : str
+        What is wrong, without the state.
+    state : int
+        Index of the first bad state.
+    states : int
+        Number of states of the stack (the message omits the index for one).
+    """
+
+    def __init__(self, reason: str, *, state: int = 0, states: int = 1) -> None:
+        self.reason, self.state, self.states = reason, int(state), int(states)
+        super().__init__(f"state {self.state}: {reason}" if self.states > 1 else reason)
+
+    def shifted(self, start: int, states: int) -> StateError:
+        """The same error for a chunk that starts at row ``start`` of ``states`` rows."""
+        return StateError(self.reason, state=self.state + start, states=states)
 
 
 def _finite(name: str, arr: NDArray[np.float64]) -> NDArray[np.float64]:
-    if not np.isfinite(arr).all():
+    if not np.logical_and.reduce(np.isfinite(arr), axis=None):
         raise ValueError(f"{name} must contain only finite numbers, got {arr.tolist()}")
     return arr
 
@@ -61,6 +102,16 @@ def check_vector(name: str, value: ArrayLike, size: int | None = None) -> NDArra
     return _finite(name, arr)
 
 
+def check_joint_vector(name: str, value: ArrayLike, robot) -> NDArray[np.float64]:
+    """A finite (n,) vector with one entry per joint of ``robot``; the message names the robot."""
+    arr = _as_float(name, value)
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be a vector, got an array of shape {arr.shape}")
+    if arr.shape[0] != robot.n:
+        raise ValueError(f"{name} must have {robot.n} entries for {robot.name}, got {arr.shape[0]}")
+    return _finite(name, arr)
+
+
 def check_matrix(
     name: str, value: ArrayLike, shape: tuple[int | None, int | None] = (None, None)
 ) -> NDArray[np.float64]:
@@ -84,6 +135,19 @@ def check_square(name: str, value: ArrayLike, size: int | None = None) -> NDArra
     if arr.shape[0] != arr.shape[1]:
         raise ValueError(f"{name} must be square, got shape {arr.shape}")
     return arr
+
+
+def check_states(
+    n: int, Q: ArrayLike, QD: ArrayLike | None = None, *, names: tuple[str, str] = ("Q", "QD")
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Return joint positions and velocities as finite ``(N, n)`` arrays (QD zero by default)."""
+    Q = check_matrix(names[0], Q, (None, n))
+    if QD is None:
+        return Q, np.zeros_like(Q)
+    QD = check_matrix(names[1], QD, (None, n))
+    if QD.shape != Q.shape:
+        raise ValueError(f"{names[1]} must have the shape of {names[0]} {Q.shape}, got {QD.shape}")
+    return Q, QD
 
 
 def check_direction(name: str, value: ArrayLike, size: int) -> NDArray[np.float64]:
@@ -137,3 +201,98 @@ def check_torque_limits(
             f"tau_max={hi.tolist()}"
         )
     return lo, hi
+
+
+def check_mass_matrix(M: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Check that ``M (n, n)`` (or a stack ``(N, n, n)``) is symmetric positive definite.
+
+    The one test of the package: symmetric to :data:`SYMMETRY_RTOL` of the
+    largest entry, and a Cholesky factorization whose diagonal spreads by
+    less than :data:`CONDITION_RTOL` (Cholesky succeeds on matrices that are
+    singular to working precision; the spread of its diagonal bounds the
+    conditioning from below, so this rejects condition numbers near 1e14).
+
+    Returns
+    -------
+    The input, unchanged.
+
+    Raises
+    ------
+    StateError
+        Naming the first bad state of a stack of several (``state i: ...``).
+    """
+    stack = M if M.ndim == 3 else M[None]
+    diag = _linalg.cholesky_diagonal(stack)  # NaN rows where the factorization fails
+    if diag.shape[0] == 1:  # one state: Python floats are cheaper than numpy reductions
+        d = diag[0].tolist()
+        definite = math.isfinite(sum(d)) and min(d) > CONDITION_RTOL * max(d)
+    elif diag.size <= 64:
+        rows = diag.tolist()  # (min and max of a list skip a NaN that is not first)
+        definite = all(math.isfinite(sum(d)) and min(d) > CONDITION_RTOL * max(d) for d in rows)
+    else:
+        lowest, highest = np.minimum.reduce(diag, axis=1), np.maximum.reduce(diag, axis=1)
+        definite = bool(np.logical_and.reduce(lowest > CONDITION_RTOL * highest))
+    transposed = stack.swapaxes(1, 2)
+    if definite and np.logical_and.reduce((stack == transposed).ravel()):  # e.g. a robot's M
+        return M
+    with np.errstate(invalid="ignore"):  # a non-finite M fails both tests (NaN compares False)
+        asym = np.maximum.reduce(abs(stack - transposed), axis=(1, 2))
+        scale = np.maximum(1.0, np.maximum.reduce(abs(stack), axis=(1, 2)))
+        symmetric = asym <= SYMMETRY_RTOL * scale
+        ok = (diag.min(axis=1) > CONDITION_RTOL * diag.max(axis=1)) & symmetric
+    if ok.all():
+        return M
+    i = int(np.flatnonzero(~ok)[0])
+    if asym[i] > SYMMETRY_RTOL * scale[i]:
+        reason = "M must be symmetric (a mass matrix), got an asymmetric matrix"
+    else:
+        reason = (
+            "M must be positive definite; a singular mass matrix usually means a moving link "
+            "without mass or inertia"
+        )
+    raise StateError(reason, state=i, states=len(stack))
+
+
+def check_positive_int(name: str, value, *, maximum: int | None = None) -> int:
+    """Return ``value`` as a positive ``int``; reject booleans, fractions, values > ``maximum``."""
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    try:
+        as_int = int(value)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name} must be a positive integer, got {value!r}") from None
+    if as_int != value or as_int < 1:
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    if maximum is not None and as_int > maximum:
+        raise ValueError(f"{name} must be at most {maximum}, got {as_int}")
+    return as_int
+
+
+def check_number(
+    name: str, value, *, minimum: float | None = None, positive: bool = False, unit: str = ""
+) -> float:
+    """Return ``value`` as a finite float, optionally ``>= minimum`` or ``> 0``."""
+    kind = " positive" if positive else " non-negative" if minimum == 0 else ""
+    message = f"{name} must be a finite{kind} number{f' in {unit}' if unit else ''}, got {value!r}"
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(message) from None
+    if isinstance(value, (bool, np.bool_)) or not math.isfinite(v):
+        raise ValueError(message)
+    if (positive and v <= 0) or (minimum is not None and v < minimum):
+        raise ValueError(message)
+    return v
+
+
+def check_fraction(name: str, value, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a float in (0, 1] (or [0, 1] with ``allow_zero``)."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        v = math.nan
+    low_ok = v >= 0.0 if allow_zero else v > 0.0
+    if not (low_ok and v <= 1.0):
+        interval = "[0, 1]" if allow_zero else "(0, 1]"
+        raise ValueError(f"{name} must lie in {interval}, got {value!r}")
+    return v

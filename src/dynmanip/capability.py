@@ -1,4 +1,4 @@
-"""Capability measures on the acceleration polytope.
+"""Capability measures on the acceleration polytope, for one state or a stack.
 
 * :func:`acceleration_polytope` -- the zonotope of Eq. (12);
 * :func:`signed_margin` and :func:`acceleration_radius` -- the largest ball
@@ -7,6 +7,10 @@
 * :func:`directional_capability` -- the largest acceleration along a
   direction (case study B);
 * :func:`empirical_beta` -- the constant of Eq. (19) along a velocity sweep.
+
+Each measure is written once, for a stack of polytopes
+(:func:`polytope_batch`, :func:`margin_batch`, :func:`directional_batch`);
+the functions on one polytope call them with a stack of one.
 """
 
 from __future__ import annotations
@@ -14,11 +18,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_direction, check_torque_limits, check_vector
 from .dynamics import torque_to_acceleration
-from .zonotope import Zonotope, _zonotope
+from .zonotope import Zonotope, ZonotopeBatch, distance_batch, zonotope_batch
 
 __all__ = [
     "AccelerationPolytope",
@@ -28,6 +32,10 @@ __all__ = [
     "distance_to_polytope",
     "directional_capability",
     "empirical_beta",
+    "polytope_generators",
+    "polytope_batch",
+    "margin_batch",
+    "directional_batch",
 ]
 
 
@@ -40,6 +48,40 @@ class AccelerationPolytope(Zonotope):
     is ``x_bias + J M^-1 (tau_min + tau_max) / 2`` -- just ``x_bias`` for
     symmetric limits.  Units: m/s^2.
     """
+
+
+def polytope_generators(
+    JMinv: NDArray[np.float64],
+    tau_min: NDArray[np.float64],
+    tau_max: NDArray[np.float64],
+    x_bias: NDArray[np.float64],
+):
+    """Generators ``J M^-1 L`` and centre of the polytopes of Eq. (12), on validated arrays.
+
+    ``JMinv (..., m, n)``, limits ``(n,)``, ``x_bias (..., m)``; returns
+    ``(G (..., m, n), center (..., m))`` with L the half-range of the limits
+    and the centre shifted by the torque at the middle of the range.
+    """
+    gens = JMinv * (0.5 * (tau_max - tau_min))
+    mid = 0.5 * (tau_min + tau_max)
+    if not np.logical_or.reduce(mid):  # symmetric limits: the centre is the bias
+        return gens, x_bias
+    return gens, x_bias + (JMinv @ mid[:, None])[..., 0]
+
+
+def polytope_batch(
+    JMinv: NDArray[np.float64],
+    tau_min: NDArray[np.float64],
+    tau_max: NDArray[np.float64],
+    x_bias: NDArray[np.float64],
+    *,
+    vertices: bool = False,
+    svd=None,
+    norms=None,
+) -> ZonotopeBatch:
+    """The acceleration polytopes of a stack: validated ``JMinv (N, m, n)``, ``x_bias (N, m)``."""
+    gens, center = polytope_generators(JMinv, tau_min, tau_max, x_bias)
+    return zonotope_batch(gens, center, vertices=vertices, svd=svd, norms=norms)
 
 
 def acceleration_polytope(
@@ -59,7 +101,7 @@ def acceleration_polytope(
     Parameters
     ----------
     J : (m, n) array_like
-        Translational Jacobian, m in {1, 2, 3}.
+        Task Jacobian, m in {1, 2, 3}.
     M : (n, n) array_like
         Mass matrix.
     tau_limits : (n,) array_like, optional
@@ -80,49 +122,45 @@ def acceleration_polytope(
     [1.0, 2.0, 1.0, 2.0]
     """
     JMinv = torque_to_acceleration(J, M)
+    if JMinv.ndim != 2:
+        raise ValueError(f"J must have shape (m, n) for one polytope, got {np.shape(J)}")
     m, n = JMinv.shape
+    if m > 3:
+        raise ValueError(f"J must have 1, 2 or 3 rows (task dimension), got {m}")
     lo, hi = check_torque_limits(n, tau_limits, tau_min=tau_min, tau_max=tau_max)
     bias = np.zeros(m) if x_bias is None else check_vector("x_bias", x_bias, m)
-    return _polytope_from_map(JMinv, lo, hi, bias)
+    return polytope_batch(JMinv[None], lo, hi, bias[None]).item(0, AccelerationPolytope)
 
 
-def _polytope_from_map(JMinv, lo, hi, bias, svd=None) -> AccelerationPolytope:
-    """:func:`acceleration_polytope` from a validated ``J M^-1``, limits and bias.
+# --------------------------------------------------------------------------- margins
+def margin_batch(
+    z: ZonotopeBatch, points: NDArray[np.float64] | None = None
+) -> NDArray[np.float64]:
+    """Signed distance from ``points`` (default: zero acceleration) to each polytope boundary.
 
-    ``svd`` may pass ``np.linalg.svd(JMinv * (hi - lo) / 2)`` when the caller
-    has it already (the ellipsoid uses the same matrix).
+    Positive inside (the radius of the largest ball centred at the point that
+    fits in the polytope, ``min_i (d_i - n_i . p)``), 0 on the boundary (within
+    the polytope's tolerance), negative outside (minus the Euclidean distance,
+    in closed form for polytopes in generic position).  A flat polytope has no
+    interior, so its margin is never positive.  Shape (N,).
     """
-    gens, center = JMinv * (0.5 * (hi - lo)), bias + JMinv @ (0.5 * (lo + hi))
-    return _zonotope(gens, center, svd=svd, cls=AccelerationPolytope)
+    N = len(z)
+    gaps = z.offsets if points is None else z.offsets - np.einsum("nfm,nm->nf", z.normals, points)
+    slack = np.fmin.reduce(gaps, axis=1, initial=np.inf)  # fmin: the NaN padding is ignored
+    full = z.rank == z.dim
+    inside = full & (slack > z.tolerance)
+    if np.logical_and.reduce(inside):
+        return slack
+    margin = np.where(inside, slack, 0.0)
+    away = np.flatnonzero(~inside & ~(full & (slack >= -z.tolerance)))
+    if away.size:
+        margin[away] = 0.0 - distance_batch(z, points, away)  # 0.0 - 0.0 is +0.0, never -0.0
+    return margin if N else np.zeros(0)
 
 
-def distance_to_polytope(polytope: Zonotope, point: ArrayLike | None = None) -> float:
-    """Euclidean distance from ``point`` (default: the origin) to the polytope.
-
-    Solved exactly as the box-constrained least-squares problem
-    ``min |c + G s - p|`` over ``|s|_inf <= 1`` (bounded-variable least
-    squares); 0 when the point lies in the polytope.
-
-    Parameters
-    ----------
-    polytope : Zonotope
-    point : (m,) array_like, optional
-        Defaults to the origin (zero acceleration).
-
-    Returns
-    -------
-    float
-    """
-    p = np.zeros(polytope.dim) if point is None else check_vector("point", point, polytope.dim)
-    if polytope.contains(p):
-        return 0.0
-    from scipy.optimize import lsq_linear  # imported here: scipy.optimize is slow to import
-
-    G = polytope.generators
-    if G.shape[1] == 0:
-        return float(np.linalg.norm(polytope.center - p))
-    res = lsq_linear(G, p - polytope.center, bounds=(-1.0, 1.0), method="bvls", tol=1e-12)
-    return float(np.linalg.norm(G @ res.x + polytope.center - p))
+def _one(polytope: Zonotope, point: ArrayLike | None):
+    p = None if point is None else check_vector("point", point, polytope.dim)[None]
+    return ZonotopeBatch.of(polytope), p
 
 
 def signed_margin(polytope: Zonotope, point: ArrayLike | None = None) -> float:
@@ -143,11 +181,27 @@ def signed_margin(polytope: Zonotope, point: ArrayLike | None = None) -> float:
     -------
     float
     """
-    p = np.zeros(polytope.dim) if point is None else check_vector("point", point, polytope.dim)
-    slack = float(np.min(polytope.offsets - polytope.normals @ p))
-    if slack > polytope.tolerance and not polytope.is_flat:
-        return slack
-    return 0.0 - distance_to_polytope(polytope, p)  # 0.0 - 0.0 is +0.0, never -0.0
+    return float(margin_batch(*_one(polytope, point))[0])
+
+
+def distance_to_polytope(polytope: Zonotope, point: ArrayLike | None = None) -> float:
+    """Euclidean distance from ``point`` (default: the origin) to the polytope; 0 inside.
+
+    Solved exactly as the box-constrained least-squares problem
+    ``min |c + G s - p|`` over ``|s|_inf <= 1`` (bounded-variable least
+    squares) when the point lies outside.
+
+    Parameters
+    ----------
+    polytope : Zonotope
+    point : (m,) array_like, optional
+        Defaults to the origin (zero acceleration).
+
+    Returns
+    -------
+    float
+    """
+    return max(0.0, -signed_margin(polytope, point))
 
 
 def acceleration_radius(polytope: Zonotope, point: ArrayLike | None = None) -> float:
@@ -178,6 +232,36 @@ def acceleration_radius(polytope: Zonotope, point: ArrayLike | None = None) -> f
     return max(0.0, signed_margin(polytope, point))
 
 
+# ------------------------------------------------------------------ directional
+def directional_batch(
+    normals: NDArray[np.float64],
+    offsets: NDArray[np.float64],
+    tolerance: NDArray[np.float64],
+    d: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Largest ``t`` with ``t d`` in each polytope ``normals @ x <= offsets``; NaN where none.
+
+    ``normals (N, F, m)``, ``offsets (N, F)`` (NaN rows ignored), a unit ``d``.
+    The line ``t d`` misses a polytope when a facet parallel to ``d`` excludes
+    it or the interval of ``t`` is empty.  Shape (N,).
+    """
+    valid = ~np.isnan(offsets)
+    a = normals @ d
+    b = offsets
+    tol = tolerance[:, None]
+    eps = 1e-12
+    along = valid & (a > eps)
+    against = valid & (a < -eps)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # masked below
+        ratio = b / a
+    miss = np.any(valid & ~along & ~against & (b < -tol), axis=1)
+    upper = np.min(np.where(along, ratio, np.inf), axis=1)
+    lower = np.max(np.where(against, ratio, -np.inf), axis=1)
+    with np.errstate(invalid="ignore"):  # inf - inf where a polytope has no facet along d
+        miss |= lower > upper + tolerance * (1.0 + np.abs(upper))
+    return np.where(miss, np.nan, upper)
+
+
 def directional_capability(polytope: Zonotope, direction: ArrayLike) -> float | None:
     """The largest ``t`` with ``t * d`` in the polytope, for the unit vector ``d``.
 
@@ -204,19 +288,10 @@ def directional_capability(polytope: Zonotope, direction: ArrayLike) -> float | 
     1.414213562373
     """
     d = check_direction("direction", direction, polytope.dim)
-    a = polytope.normals @ d
-    b = polytope.offsets
-    tol = polytope.tolerance
-    eps = 1e-12
-    along = a > eps
-    against = a < -eps
-    if np.any(b[~(along | against)] < -tol):
-        return None
-    upper = float(np.min(b[along] / a[along])) if along.any() else np.inf
-    lower = float(np.max(b[against] / a[against])) if against.any() else -np.inf
-    if lower > upper + tol * (1.0 + abs(upper)):
-        return None
-    return upper
+    t = directional_batch(
+        polytope.normals[None], polytope.offsets[None], np.array([polytope.tolerance]), d
+    )[0]
+    return None if np.isnan(t) else float(t)
 
 
 def empirical_beta(x_vel: ArrayLike, qd: ArrayLike) -> float:

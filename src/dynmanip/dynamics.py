@@ -1,19 +1,31 @@
-"""Dynamics terms at a state and the acceleration biases of Eqs. (6), (7) and (12).
+"""Dynamics terms at a state and the acceleration biases of Eqs. (6) and (7).
 
-The bias functions take plain arrays, so they work for any source of ``M``,
-``C``, ``G``, ``J`` and ``jdot_qdot``; :func:`dynamics_terms` fills them in
-from a :class:`~dynmanip.robot.Robot`.
+This module is the only place the biases are computed.  The bias functions
+take plain arrays -- one state ``J (m, n), M (n, n)`` or a stack
+``J (N, m, n), M (N, n, n)`` alike -- so they work for any source of ``M``,
+``C``, ``G``, ``J`` and ``jdot_qdot``; :func:`dynamics_terms` and
+:meth:`RobotModel.batch_terms <dynmanip.robot.RobotModel.batch_terms>` fill
+them in from a robot.
+
+Two layers:
+
+* :func:`velocity_bias`, :func:`gravity_bias` and :func:`torque_to_acceleration`
+  validate their arguments (shapes, finiteness, a symmetric positive definite M);
+* :func:`acceleration_map`, :func:`velocity_bias_from_map` and
+  :func:`gravity_bias_from_map` are the formulas themselves on validated
+  arrays, for kernels that validate once and then evaluate many terms.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _linalg
-from ._validation import check_matrix, check_square, check_vector
+from ._records import build
+from ._validation import StateError, check_mass_matrix, check_vector
 
 __all__ = [
     "BatchTerms",
@@ -22,6 +34,11 @@ __all__ = [
     "velocity_bias",
     "gravity_bias",
     "torque_to_acceleration",
+    "acceleration_map",
+    "velocity_bias_from_map",
+    "gravity_bias_from_map",
+    "check_terms",
+    "check_term_shapes",
 ]
 
 
@@ -40,7 +57,7 @@ class DynamicsTerms:
     G : (n,) ndarray
         Gravity torques.
     J : (m, n) ndarray
-        Translational task Jacobian.
+        Task Jacobian (world-aligned axes).
     jdot_qdot : (m,) ndarray
         J_dot qd, the end-effector acceleration at zero joint acceleration.
     x : (m,) ndarray
@@ -71,13 +88,18 @@ class DynamicsTerms:
         """Total bias x_vel + x_grav, Eq. (12), shape (m,)."""
         return self.x_vel + self.x_grav
 
+    def stack(self) -> BatchTerms:
+        """These terms as a stack of one state."""
+        return BatchTerms(*(getattr(self, f.name)[None] for f in fields(self)))
 
-@dataclass(frozen=True)
+
+@dataclass
 class BatchTerms:
-    """The terms of Eqs. (1)-(3) at N states, stacked along the first axis.
+    """The terms of Eqs. (1)-(3) at N states, stacked along the first axis (treat as read-only).
 
-    Filled by :meth:`dynmanip.robot.Robot.batch_terms`; the arrays are those
-    of :class:`DynamicsTerms` with a leading state axis.
+    The arrays are those of :class:`DynamicsTerms` with a leading state axis;
+    ``terms[i]`` is the :class:`DynamicsTerms` of state ``i`` and
+    ``terms[a:b]`` a smaller stack.
 
     Attributes
     ----------
@@ -100,19 +122,97 @@ class BatchTerms:
     def __len__(self) -> int:
         return int(self.q.shape[0])
 
+    def __getitem__(self, index):
+        return build(
+            BatchTerms if isinstance(index, slice) else DynamicsTerms,
+            q=self.q[index],
+            qd=self.qd[index],
+            M=self.M[index],
+            C=self.C[index],
+            G=self.G[index],
+            J=self.J[index],
+            jdot_qdot=self.jdot_qdot[index],
+            x=self.x[index],
+        )
+
+    def replace(self, **changes) -> BatchTerms:
+        """A copy with some fields replaced (e.g. ``C`` and ``jdot_qdot`` zero: at rest)."""
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values.update(changes)
+        return BatchTerms(**values)
+
+    @property
+    def x_vel(self) -> NDArray[np.float64]:
+        """Velocity biases, Eq. (6), shape (N, m)."""
+        return velocity_bias(self.J, self.M, self.C, self.jdot_qdot)
+
+    @property
+    def x_grav(self) -> NDArray[np.float64]:
+        """Gravity biases, Eq. (7), shape (N, m)."""
+        return gravity_bias(self.J, self.M, self.G)
+
+
+def check_term_shapes(terms: BatchTerms) -> None:
+    """Raise a ValueError unless the stacked terms have consistent shapes (and m >= 1)."""
+    shape = terms.J.shape
+    if len(shape) != 3:
+        raise ValueError(f"J must have shape (N, m, n), got {shape}")
+    N, m, n = shape
+    vec, task = (N, n), (N, m)
+    want = (vec, vec, (N, n, n), vec, vec, task, task)
+    got = (terms.q.shape, terms.qd.shape, terms.M.shape, terms.C.shape, terms.G.shape,
+           terms.jdot_qdot.shape, terms.x.shape)  # fmt: skip
+    if got != want:
+        names = ("q", "qd", "M", "C", "G", "jdot_qdot", "x")
+        name, w, g = next((nm, w, g) for nm, w, g in zip(names, want, got) if w != g)
+        raise ValueError(f"{name} must have shape {w} to match J {shape}, got {g}")
+    if m == 0:
+        raise ValueError("J must have at least one row (a task dimension m >= 1)")
+
+
+def check_terms(terms: BatchTerms) -> None:
+    """Raise a ValueError for terms of inconsistent shapes or that are not finite.
+
+    The message names the first bad state and says which input is too large:
+    the joint velocity (``C`` and ``J_dot qd`` grow with ``|qd|^2``) or gravity
+    (``G``).
+    """
+    check_term_shapes(terms)
+    for name in ("M", "J", "G", "C", "jdot_qdot"):
+        arr = getattr(terms, name)
+        finite = np.isfinite(arr.reshape(arr.shape[0], -1)).all(axis=1)
+        if finite.all():
+            continue
+        i = int(np.flatnonzero(~finite)[0])
+        if name in ("C", "jdot_qdot"):
+            reason = (
+                "qd is too large: the velocity terms C and J_dot qd overflow at "
+                f"qd = {terms.qd[i].tolist()}"
+            )
+        elif name == "G":
+            reason = "gravity is too large: the gravity torque G overflows"
+        else:
+            reason = f"{name} is not finite at q = {terms.q[i].tolist()}"
+        raise StateError(reason, state=i, states=len(terms))
+
 
 def dynamics_terms(robot, q: ArrayLike, qd: ArrayLike) -> DynamicsTerms:
     """Evaluate M, C, G, J, J_dot qd and x for ``robot`` at (q, qd).
 
     Parameters
     ----------
-    robot : Robot
+    robot : RobotModel
     q, qd : (n,) array_like
         Joint positions and velocities.
 
     Returns
     -------
     DynamicsTerms
+
+    Raises
+    ------
+    ValueError
+        For a wrong shape or non-finite input, or terms that overflow.
 
     Examples
     --------
@@ -123,76 +223,100 @@ def dynamics_terms(robot, q: ArrayLike, qd: ArrayLike) -> DynamicsTerms:
     """
     q = check_vector("q", q, robot.n)
     qd = check_vector("qd", qd, robot.n)
-    if hasattr(robot, "_state_terms"):  # a Robot: one fused pass over pinocchio
-        terms = DynamicsTerms(q, qd, *robot._state_terms(q, qd))
-    else:
-        terms = DynamicsTerms(
-            q=q,
-            qd=qd,
-            M=robot.mass_matrix(q),
-            C=robot.coriolis(q, qd),
-            G=robot.gravity_torque(q),
-            J=robot.jacobian(q),
-            jdot_qdot=robot.jdot_qdot(q, qd),
-            x=robot.position(q),
+    terms = robot.batch_terms(q[None], qd[None], check_input=False)
+    check_terms(terms)
+    return terms[0]
+
+
+# --------------------------------------------------------------------------- formulas
+def _apply(A: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``A @ v`` for one ``(m, n) @ (n,)`` or a stack ``(N, m, n) @ (N, n)``."""
+    return (A @ v[..., None])[..., 0]
+
+
+def acceleration_map(J: NDArray[np.float64], M: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``J M^-1``, the map from joint torque to end-effector acceleration, on validated arrays.
+
+    ``J (..., m, n)`` and a symmetric positive definite ``M (..., n, n)``:
+    ``(M^-1 J^T)^T = J M^-1``.  Shape ``(..., m, n)``.
+    """
+    return _linalg.solve(M, J.swapaxes(-1, -2)).swapaxes(-1, -2)
+
+
+def velocity_bias_from_map(
+    JMinv: NDArray[np.float64], C: NDArray[np.float64], jdot_qdot: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Eq. (6) from ``J M^-1``: ``x_vel = -J M^-1 C + J_dot qd``, shape ``(..., m)``."""
+    return jdot_qdot - _apply(JMinv, C)
+
+
+def gravity_bias_from_map(
+    JMinv: NDArray[np.float64], G: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Eq. (7) from ``J M^-1``: ``x_grav = -J M^-1 G``, shape ``(..., m)``."""
+    return -_apply(JMinv, G)
+
+
+# --------------------------------------------------------------------------- checked API
+def _as_stack(name: str, value: ArrayLike, ndim: int) -> NDArray[np.float64]:
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be numeric, got {value!r}") from exc
+    if arr.ndim not in (ndim, ndim + 1):
+        raise ValueError(
+            f"{name} must have {ndim} dimensions (or {ndim + 1} for a stack of states), "
+            f"got an array of shape {arr.shape}"
         )
-    if not (np.isfinite(terms.C).all() and np.isfinite(terms.jdot_qdot).all()):
-        raise ValueError(f"qd is too large: the velocity terms overflow at qd = {qd.tolist()}")
-    return terms
+    if not np.isfinite(arr).all():
+        raise ValueError(f"{name} must contain only finite numbers")
+    return arr
+
+
+def _checked_map(J: ArrayLike, M: ArrayLike) -> NDArray[np.float64]:
+    M = _as_stack("M", M, 2)
+    J = _as_stack("J", J, 2)
+    n = M.shape[-1]
+    if M.shape[-2] != n:
+        raise ValueError(f"M must be square, got shape {M.shape}")
+    if J.shape[-1] != n or J.ndim != M.ndim or J.shape[:-2] != M.shape[:-2]:
+        want = (*M.shape[:-2], "m", n)
+        raise ValueError(f"J must have shape {want} to match M {M.shape}, got {J.shape}")
+    if J.shape[-2] == 0:
+        raise ValueError("J must have at least one row (a task dimension m >= 1)")
+    check_mass_matrix(M)
+    return acceleration_map(J, M)
+
+
+def _checked_torque(name: str, value: ArrayLike, JMinv: NDArray[np.float64]):
+    arr = _as_stack(name, value, 1)
+    if arr.shape != JMinv.shape[:-2] + JMinv.shape[-1:]:
+        raise ValueError(
+            f"{name} must have shape {JMinv.shape[:-2] + JMinv.shape[-1:]}, got {arr.shape}"
+        )
+    return arr
 
 
 def torque_to_acceleration(J: ArrayLike, M: ArrayLike) -> NDArray[np.float64]:
-    """The map J M^-1 from joint torque to end-effector acceleration, shape (m, n).
+    """The map J M^-1 from joint torque to end-effector acceleration.
 
     Parameters
     ----------
-    J : (m, n) array_like
-    M : (n, n) array_like
-        Symmetric positive definite mass matrix.
+    J : (m, n) or (N, m, n) array_like
+    M : (n, n) or (N, n, n) array_like
+        Symmetric positive definite mass matrix (or stack).
 
     Returns
     -------
-    (m, n) ndarray
+    (m, n) or (N, m, n) ndarray
 
     Raises
     ------
     ValueError
-        If M is not symmetric positive definite (e.g. a URDF link without
-        mass or inertia makes it singular).
+        If the shapes do not match or M is not symmetric positive definite
+        (e.g. a URDF link without mass or inertia makes it singular).
     """
-    M = check_square("M", M)
-    J = check_matrix("J", J, (None, M.shape[0]))
-    _check_symmetric(M)
-    _check_positive_definite(M)
-    return _jminv(J, M)
-
-
-def _check_symmetric(M: NDArray[np.float64]) -> None:
-    """Raise unless the finite square ``M`` is symmetric to 1e-9 of its largest entry.
-
-    ``max |M - M^T| <= atol`` is ``np.allclose(M, M.T, rtol=0, atol=atol)`` for
-    finite M, at a tenth of the cost.
-    """
-    scale = max(1.0, float(np.abs(M).max(initial=0.0)))
-    if float(np.abs(M - M.T).max(initial=0.0)) > 1e-9 * scale:
-        raise ValueError("M must be symmetric (a mass matrix), got an asymmetric matrix")
-
-
-def _check_positive_definite(M: NDArray[np.float64]) -> None:
-    """Raise unless the symmetric ``M`` is positive definite and not singular to ~1e14."""
-    diag = _linalg.cholesky_diagonal(M)  # the cheapest test of positive definiteness
-    # Cholesky succeeds on matrices that are singular to working precision; the
-    # spread of its diagonal bounds the conditioning from below, so reject ~1e14.
-    if not diag or not min(diag) > 1e-7 * max(diag):
-        raise ValueError(
-            "M must be positive definite; a singular mass matrix usually means a moving link "
-            "without mass or inertia"
-        )
-
-
-def _jminv(J: NDArray[np.float64], M: NDArray[np.float64]) -> NDArray[np.float64]:
-    """J M^-1 for a validated J and a checked (symmetric positive definite) M."""
-    return _linalg.solve(M, J.T).T  # M is symmetric: (M^-1 J^T)^T = J M^-1
+    return _checked_map(J, M)
 
 
 def velocity_bias(
@@ -205,18 +329,26 @@ def velocity_bias(
     Parameters
     ----------
     J : (m, n) array_like
+        Or a stack (N, m, n); the other arguments then have the same leading axis.
     M : (n, n) array_like
     C : (n,) array_like
     jdot_qdot : (m,) array_like
 
     Returns
     -------
-    x_vel : (m,) ndarray
+    x_vel : (m,) or (N, m) ndarray
+
+    Examples
+    --------
+    >>> velocity_bias([[1.0, 0.0]], [[2.0, 0.0], [0.0, 1.0]], [4.0, 1.0], [0.5]).tolist()
+    [-1.5]
     """
-    JMinv = torque_to_acceleration(J, M)
-    C = check_vector("C", C, JMinv.shape[1])
-    jdot_qdot = check_vector("jdot_qdot", jdot_qdot, JMinv.shape[0])
-    return -JMinv @ C + jdot_qdot
+    JMinv = _checked_map(J, M)
+    C = _checked_torque("C", C, JMinv)
+    jdot_qdot = _as_stack("jdot_qdot", jdot_qdot, 1)
+    if jdot_qdot.shape != JMinv.shape[:-1]:
+        raise ValueError(f"jdot_qdot must have shape {JMinv.shape[:-1]}, got {jdot_qdot.shape}")
+    return velocity_bias_from_map(JMinv, C, jdot_qdot)
 
 
 def gravity_bias(J: ArrayLike, M: ArrayLike, G: ArrayLike) -> NDArray[np.float64]:
@@ -227,13 +359,13 @@ def gravity_bias(J: ArrayLike, M: ArrayLike, G: ArrayLike) -> NDArray[np.float64
     Parameters
     ----------
     J : (m, n) array_like
+        Or a stack (N, m, n); the other arguments then have the same leading axis.
     M : (n, n) array_like
     G : (n,) array_like
 
     Returns
     -------
-    x_grav : (m,) ndarray
+    x_grav : (m,) or (N, m) ndarray
     """
-    JMinv = torque_to_acceleration(J, M)
-    G = check_vector("G", G, JMinv.shape[1])
-    return -JMinv @ G
+    JMinv = _checked_map(J, M)
+    return gravity_bias_from_map(JMinv, _checked_torque("G", G, JMinv))

@@ -14,17 +14,21 @@ deficient (a zero radius, where ``N`` would not exist), and keep
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _linalg
 from ._validation import check_matrix, check_square, check_torque_limits, check_vector
+from .capability import polytope_generators
 from .dynamics import torque_to_acceleration
 
 __all__ = [
     "Ellipsoid",
     "ellipsoid_from_map",
+    "principal_axes",
     "dynamic_manipulability_ellipsoid",
     "kinematic_ellipsoid",
     "weighted_pseudoinverse",
@@ -82,6 +86,46 @@ class Ellipsoid:
         return bool(np.sum((coords[~flat] / self.radii[~flat]) ** 2) <= 1.0 + atol)
 
 
+def principal_axes(U: NDArray[np.float64], s: NDArray[np.float64]):
+    """Axes and radii of ellipsoids from the SVDs of their maps, for a stack.
+
+    The one statement of the sign convention: each unit axis has its
+    largest-magnitude component positive.
+
+    Parameters
+    ----------
+    U : (N, m, m) ndarray
+        Left singular vectors (columns), as from ``np.linalg.svd`` of an
+        ``(N, m, n)`` stack.
+    s : (N, p) ndarray
+        Singular values, non-increasing, ``p = min(m, n)``.
+
+    Returns
+    -------
+    axes : (N, m, m) ndarray
+        One unit principal axis per row.
+    radii : (N, m) ndarray
+        Semi-axes, zero-padded when p < m.
+    """
+    N, m = U.shape[0], U.shape[1]
+    lead = abs(U).argmax(axis=1)  # (N, m): the largest component of each axis (column of U)
+    sign = np.sign(U.reshape(N, m * m).take(lead * m + _columns(N, m)))
+    axes = (U * sign[:, None, :]).swapaxes(1, 2)
+    if s.shape[1] == m:
+        return axes, s
+    radii = np.zeros((N, m))
+    radii[:, : s.shape[1]] = s
+    return axes, radii
+
+
+@functools.lru_cache(maxsize=16)
+def _columns(N: int, m: int) -> NDArray[np.intp]:
+    """Flat index of row 0, column c of state i in an (N, m, m) stack (read-only)."""
+    index = (np.arange(N) * (m * m))[:, None] + np.arange(m)[None, :]
+    index.setflags(write=False)
+    return index
+
+
 def ellipsoid_from_map(A: ArrayLike, center: ArrayLike | None = None) -> Ellipsoid:
     """The image of the unit ball under ``u -> center + A u``.
 
@@ -99,20 +143,9 @@ def ellipsoid_from_map(A: ArrayLike, center: ArrayLike | None = None) -> Ellipso
     A = check_matrix("A", A)
     m = A.shape[0]
     c = np.zeros(m) if center is None else check_vector("center", center, m)
-    return _ellipsoid_from_svd(np.linalg.svd(A), c)
-
-
-def _ellipsoid_from_svd(svd, c: NDArray[np.float64]) -> Ellipsoid:
-    """:func:`ellipsoid_from_map` from ``np.linalg.svd(A)`` and a validated centre."""
-    U, s, _ = svd
-    m = U.shape[0]
-    radii = np.zeros(m)
-    radii[: s.size] = s
-    axes = U.T.copy()
-    # A deterministic sign for each axis: largest-magnitude component positive.
-    lead = np.argmax(np.abs(axes), axis=1)
-    axes *= np.sign(axes[np.arange(m), lead])[:, None]
-    return Ellipsoid(center=c, axes=axes, radii=radii)
+    U, s, _ = _linalg.svd(A[None])
+    axes, radii = principal_axes(U, s)
+    return Ellipsoid(center=c, axes=axes[0], radii=radii[0])
 
 
 def dynamic_manipulability_ellipsoid(
@@ -157,8 +190,7 @@ def dynamic_manipulability_ellipsoid(
     m, n = JMinv.shape
     lo, hi = check_torque_limits(n, tau_limits, tau_min=tau_min, tau_max=tau_max)
     bias = np.zeros(m) if x_bias is None else check_vector("x_bias", x_bias, m)
-    center = bias + JMinv @ (0.5 * (lo + hi))
-    return ellipsoid_from_map(JMinv * (0.5 * (hi - lo)), center)
+    return ellipsoid_from_map(*polytope_generators(JMinv, lo, hi, bias))
 
 
 def kinematic_ellipsoid(J: ArrayLike) -> Ellipsoid:

@@ -16,8 +16,11 @@ reports.  With zero torque the chiacchio3 arm with a 6.5 kg payload released
 from the horizontal keeps its total energy to about 3e-7 of
 :func:`energy_scale` over 4 s at the default ``dt = 1 ms`` (see the tests).
 
-Forward dynamics come from :meth:`Robot.forward_dynamics_unchecked`
-(pinocchio's ABA); this module does not import pinocchio.
+Forward dynamics and energies come from the robot
+(:class:`~dynmanip.robot.SimulatedRobot`: pinocchio's ABA for a
+:class:`~dynmanip.robot.Robot`); this module does not import pinocchio.  A
+:class:`Trajectory` is a :class:`~dynmanip.states.States`, so every analysis
+of a sequence of states takes it as it is.
 """
 
 from __future__ import annotations
@@ -29,7 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_vector
+from ._validation import check_number, check_vector
+from .robot import PlanarChain, torque_limits
+from .states import States
 
 __all__ = [
     "Trajectory",
@@ -38,18 +43,22 @@ __all__ = [
     "analyze_trajectory",
     "energy_scale",
     "DEFAULT_DT",
+    "MAX_STEPS",
 ]
 
 DEFAULT_DT = 1e-3
 """Default integration (and control) step in s."""
 
+MAX_STEPS = 10_000_000
+"""Most steps one simulation may take (10^4 s at the default step)."""
+
 Policy = Callable[[float, NDArray[np.float64], NDArray[np.float64]], ArrayLike]
 """A torque policy ``tau = policy(t, q, qd)``; its output is saturated by :func:`simulate`."""
 
 
-@dataclass(frozen=True)
-class Trajectory:
-    """A simulated movement sampled at every integration step.
+@dataclass(frozen=True, kw_only=True)
+class Trajectory(States):
+    """A simulated movement sampled at every integration step (a :class:`~dynmanip.states.States`).
 
     Sample ``k`` is the state at ``t[k]`` together with the (saturated)
     torque the policy applies from ``t[k]`` to ``t[k + 1]``, and the
@@ -59,14 +68,14 @@ class Trajectory:
 
     Attributes
     ----------
-    robot : str
-        Name of the simulated robot.
-    dt : float
-        Step in s.
     t : (k,) ndarray
         Sample times in s, ``t[0] = 0``.
     q, qd : (k, n) ndarray
         Joint positions (rad) and velocities (rad/s).
+    robot : str
+        Name of the simulated robot.
+    dt : float
+        Step in s.
     tau : (k, n) ndarray
         Applied torque in N m, within ``[tau_min, tau_max]``.
     tau_command : (k, n) ndarray
@@ -88,9 +97,6 @@ class Trajectory:
 
     robot: str
     dt: float
-    t: NDArray[np.float64]
-    q: NDArray[np.float64]
-    qd: NDArray[np.float64]
     tau: NDArray[np.float64]
     tau_command: NDArray[np.float64]
     qdd: NDArray[np.float64]
@@ -124,9 +130,6 @@ class Trajectory:
         tol = 1e-9 * (self.tau_max - self.tau_min)
         return (self.tau >= self.tau_max - tol) | (self.tau <= self.tau_min + tol)
 
-    def __len__(self) -> int:
-        return int(self.t.shape[0])
-
 
 def energy_scale(robot) -> float:
     """A natural energy scale of an arm under gravity in J.
@@ -138,7 +141,7 @@ def energy_scale(robot) -> float:
     energy drift relative.
     """
     n = robot.n
-    if robot.planar:
+    if isinstance(robot, PlanarChain):
         down = np.zeros(n)
         down[0] = -math.pi / 2
         return max(1.0, 2.0 * abs(robot.potential_energy(down)))
@@ -207,15 +210,27 @@ def simulate(
     n = robot.n
     q = check_vector("q0", q0, n).copy()
     qd = np.zeros(n) if qd0 is None else check_vector("qd0", qd0, n).copy()
-    duration = _positive("duration", duration)
-    dt = _positive("dt", dt)
+    duration = check_number("duration", duration, positive=True, unit="s")
+    dt = check_number("dt", dt, positive=True, unit="s")
     if dt > duration:
         raise ValueError(f"dt must not exceed duration, got dt={dt} > duration={duration}")
-    steps = int(round(duration / dt))
+    steps = round(duration / dt)
+    if steps > MAX_STEPS:
+        raise ValueError(
+            f"duration / dt must be at most {MAX_STEPS:.0e} steps (the logs take 60 n bytes per "
+            f"step), got {duration:g} s / {dt:g} s = {steps:.3g}"
+        )
     k = steps + 1
-    lo, hi = np.array(robot.tau_min, dtype=float), np.array(robot.tau_max, dtype=float)
-    fd = robot.forward_dynamics_unchecked
-    energies = robot.energies_unchecked
+    lo, hi = torque_limits(robot)
+
+    def fd(q, qd, tau):
+        return robot.forward_dynamics(q, qd, tau, check_input=False)
+
+    def energies(q, qd):
+        return (
+            robot.kinetic_energy(q, qd, check_input=False),
+            robot.potential_energy(q, check_input=False),
+        )
 
     t_log = np.arange(k) * dt
     q_log = np.empty((k, n))
@@ -253,12 +268,10 @@ def simulate(
             raise FloatingPointError(f"simulation diverged at t = {t + dt:.4f} s")
 
     x = xdd = None
-    if kinematics:
-        x = np.empty((k, robot.m))
-        xdd = np.empty((k, robot.m))
-        for i in range(k):
-            x[i] = robot.position(q_log[i])
-            xdd[i] = robot.jacobian(q_log[i]) @ qdd_log[i] + robot.jdot_qdot(q_log[i], qd_log[i])
+    if kinematics:  # Eq. (3): the attained acceleration J qdd + J_dot qd
+        terms = robot.batch_terms(q_log, qd_log, check_input=False)
+        x = terms.x
+        xdd = (terms.J @ qdd_log[:, :, None])[:, :, 0] + terms.jdot_qdot
     return Trajectory(
         robot=robot.name,
         dt=dt,
@@ -276,16 +289,6 @@ def simulate(
         tau_min=lo,
         tau_max=hi,
     )
-
-
-def _positive(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
-    if not math.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-    return v
 
 
 def _torque(policy: Policy, t: float, q, qd, n: int) -> NDArray[np.float64]:
@@ -347,11 +350,11 @@ def analyze_trajectory(robot, traj: Trajectory) -> TrajectoryAnalysis:
     At each sample the polytope of Eq. (12) is built at that state (corrected
     for gravity and velocity) and the attained acceleration ``traj.xdd`` is
     located in it: since the logged torques are admissible, it must lie
-    inside.
+    inside.  One batched analysis over all samples.
 
     Parameters
     ----------
-    robot : Robot
+    robot : RobotModel
         The robot that was simulated.
     traj : Trajectory
         Simulated with ``kinematics=True``.
@@ -360,44 +363,28 @@ def analyze_trajectory(robot, traj: Trajectory) -> TrajectoryAnalysis:
     -------
     TrajectoryAnalysis
     """
-    from .capability import acceleration_polytope, acceleration_radius, signed_margin
-    from .dynamics import dynamics_terms, torque_to_acceleration
+    from .analysis import analyze_terms_batch
+    from .capability import AccelerationPolytope, margin_batch
 
     if traj.xdd is None:
         raise ValueError("traj has no attained accelerations; simulate with kinematics=True")
     if traj.robot != robot.name or traj.q.shape[1] != robot.n:
         raise ValueError(f"traj was simulated with {traj.robot!r}, not {robot.name!r}")
-    k, m = len(traj), robot.m
-    x_vel, x_grav = np.empty((k, m)), np.empty((k, m))
-    radius, margin = np.empty(k), np.empty(k)
-    inside = np.empty(k, dtype=bool)
-    s_j, s_jml = np.empty(k), np.empty(k)
-    L = robot.tau_limits
-    polytopes = []
-    for i in range(k):
-        terms = dynamics_terms(robot, traj.q[i], traj.qd[i])
-        x_vel[i], x_grav[i] = terms.x_vel, terms.x_grav
-        P = acceleration_polytope(
-            terms.J,
-            terms.M,
-            tau_min=robot.tau_min,
-            tau_max=robot.tau_max,
-            x_bias=x_vel[i] + x_grav[i],
-        )
-        polytopes.append(P)
-        radius[i] = acceleration_radius(P)
-        margin[i] = signed_margin(P, traj.xdd[i])
-        inside[i] = P.contains(traj.xdd[i])
-        s_j[i] = np.linalg.svd(terms.J, compute_uv=False)[-1]
-        s_jml[i] = np.linalg.svd(torque_to_acceleration(terms.J, terms.M) * L, compute_uv=False)[-1]
+    terms = robot.batch_terms(traj.q, traj.qd)
+    res = analyze_terms_batch(
+        terms, tau_min=robot.tau_min, tau_max=robot.tau_max, robot=robot.name, polytopes=True
+    )
+    P = res.polytopes
+    gaps = P.offsets - (P.normals @ traj.xdd[:, :, None])[:, :, 0]
+    inside = np.fmin.reduce(gaps + P.tolerance[:, None], axis=1, initial=np.inf) >= 0.0
     return TrajectoryAnalysis(
         t=traj.t.copy(),
-        x_vel=x_vel,
-        x_grav=x_grav,
-        radius=radius,
-        xdd_margin=margin,
+        x_vel=res.x_vel,
+        x_grav=res.x_grav,
+        radius=res.radius,
+        xdd_margin=margin_batch(P, traj.xdd),
         inside=inside,
-        sigma_min_J=s_j,
-        sigma_min_JML=s_jml,
-        polytopes=polytopes,
+        sigma_min_J=np.linalg.svd(terms.J, compute_uv=False)[:, -1],
+        sigma_min_JML=res.ellipsoid_radii[:, -1],
+        polytopes=[P.item(i, AccelerationPolytope) for i in range(len(P))],
     )

@@ -27,18 +27,24 @@ order as in-process, hence the same numbers.
 from __future__ import annotations
 
 import math
-import threading
-import weakref
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_direction
-from .batch import DEFAULT_CHUNK_SIZE, analyze_terms_batch
+from ._validation import check_direction, check_number
+from .analysis import DEFAULT_CHUNK_SIZE, analyze_terms_batch
 
-__all__ = ["SweepSpec", "SweepStats", "SweepResult", "sweep", "sweep_spec", "run_block"]
+__all__ = [
+    "SweepSpec",
+    "SweepStats",
+    "SweepResult",
+    "check_reductions",
+    "run_block",
+    "sweep",
+    "sweep_spec",
+]
 
 DEFAULT_BINS = 40
 
@@ -300,9 +306,7 @@ def sweep_spec(
         raise ValueError(f"samples must be a positive integer, got {samples!r}")
     if grid is not None and int(grid) ** robot.n > 10**12:
         raise ValueError(f"grid={grid} gives {int(grid) ** robot.n:.3g} states; use samples=")
-    speed = float(speed)
-    if not math.isfinite(speed) or speed < 0:
-        raise ValueError(f"speed must be a finite non-negative number in rad/s, got {speed!r}")
+    speed = check_number("speed", speed, minimum=0, unit="rad/s")
     if int(seed) != seed or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
     if chunk_size < 1 or chunks_per_block < 1:
@@ -330,31 +334,19 @@ def _radii(robot, Q, QD, chunk_size):
     limits = {"tau_min": robot.tau_min, "tau_max": robot.tau_max, "facets": False}
     for start in range(0, Q.shape[0], chunk_size):
         rows = slice(start, start + chunk_size)
-        terms = robot.batch_terms(Q[rows], QD[rows])
+        terms = robot.batch_terms(Q[rows], QD[rows], check_input=False)
         moving[rows] = analyze_terms_batch(terms, **limits).radius
-        at_rest = replace(terms, C=np.zeros_like(terms.C), jdot_qdot=np.zeros_like(terms.jdot_qdot))
+        at_rest = terms.replace(C=np.zeros_like(terms.C), jdot_qdot=np.zeros_like(terms.jdot_qdot))
         static[rows] = analyze_terms_batch(at_rest, **limits).radius
     return moving, static
 
 
-_LOCAL = threading.local()
-
-
-def _robot_for_this_thread(robot):
-    # One pinocchio Data per (robot, thread): threaded Dask workers share the
-    # scattered Robot, and pinocchio writes its scratch space on every call.
-    # Weak keys: a robot that is no longer swept (or a scattered one the worker released)
-    # is freed together with its per-thread copy.
-    cache = _LOCAL.__dict__.setdefault("robots", weakref.WeakKeyDictionary())
-    copy = cache.get(robot)
-    if copy is None:
-        copy = cache[robot] = robot._thread_copy()
-    return copy
-
-
 def run_block(robot, spec: SweepSpec, block: int, edges, worst: int) -> SweepStats:
-    """Statistics of block ``block`` of the sweep: its chunks, generated and merged in order."""
-    robot = _robot_for_this_thread(robot)
+    """Statistics of block ``block`` of the sweep: its chunks, generated and merged in order.
+
+    Safe to run in several threads on one robot (a :class:`~dynmanip.robot.Robot` keeps
+    pinocchio's scratch space per thread), as Dask's threaded workers do.
+    """
     stats = SweepStats.empty(np.asarray(edges), spec.n)
     first = block * spec.chunks_per_block
     for c in range(first, min(first + spec.chunks_per_block, spec.n_chunks)):
@@ -363,6 +355,17 @@ def run_block(robot, spec: SweepSpec, block: int, edges, worst: int) -> SweepSta
         part = SweepStats.of_states(ids, Q, QD, moving, static, stats.edges, worst)
         stats = stats.merge(part, worst)
     return stats
+
+
+def check_reductions(bins, worst, r_max) -> tuple[int, int]:
+    """Validate the histogram and worst-state options of :func:`sweep`; returns (bins, worst)."""
+    if isinstance(bins, bool) or int(bins) != bins or bins < 1:
+        raise ValueError(f"bins must be a positive integer, got {bins!r}")
+    if isinstance(worst, bool) or int(worst) != worst or worst < 0:
+        raise ValueError(f"worst must be a non-negative integer, got {worst!r}")
+    if r_max is not None and not (math.isfinite(r_max) and r_max > 0):
+        raise ValueError(f"r_max must be a positive number, got {r_max!r}")
+    return int(bins), int(worst)
 
 
 def _edges(robot, spec: SweepSpec, bins: int, r_max: float | None) -> NDArray[np.float64]:
@@ -444,11 +447,8 @@ def sweep(
         chunk_size=chunk_size,
         chunks_per_block=chunks_per_block,
     )
-    if int(bins) != bins or bins < 1:
-        raise ValueError(f"bins must be a positive integer, got {bins!r}")
-    if int(worst) != worst or worst < 0:
-        raise ValueError(f"worst must be a non-negative integer, got {worst!r}")
-    edges = _edges(robot, spec, int(bins), r_max)
+    bins, worst = check_reductions(bins, worst, r_max)
+    edges = _edges(robot, spec, bins, r_max)
     total = SweepStats.empty(edges, spec.n)
     block_states = spec.chunk_size * spec.chunks_per_block
     if client is None:

@@ -1,137 +1,88 @@
-"""One call for everything the paper computes at a state: :func:`analyze`."""
+"""Everything the paper computes, at one state (:func:`analyze`) or at N (:func:`analyze_batch`).
+
+Both run :func:`._kernel.evaluate`; ``analyze`` is a stack of one (with the
+polytope's vertices and the kinematic ellipsoid), ``analyze_batch`` chunks of
+``chunk_size`` states (facets only).
+"""
 
 from __future__ import annotations
 
-import functools
-import math
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _linalg
-from ._validation import (
+from .._records import build
+from .._validation import (
+    StateError,
     check_direction,
-    check_matrix,
-    check_square,
+    check_joint_vector,
+    check_positive_int,
+    check_states,
     check_torque_limits,
     check_vector,
 )
-from .capability import AccelerationPolytope, directional_capability, signed_margin
-from .dynamics import (
-    DynamicsTerms,
-    _check_positive_definite,
-    _check_symmetric,
-    _jminv,
-    dynamics_terms,
-)
-from .ellipsoid import Ellipsoid
-from .zonotope import RANK_RTOL, _zonotope
+from ..capability import AccelerationPolytope, empirical_beta
+from ..dynamics import BatchTerms, DynamicsTerms
+from ..ellipsoid import Ellipsoid
+from ..robot import torque_limits
+from ._kernel import Evaluation, evaluate
+from ._results import BatchAnalysis, CapabilityAnalysis, DirectionalCapability
 
 __all__ = [
-    "CapabilityAnalysis",
-    "DirectionalCapability",
+    "DEFAULT_CHUNK_SIZE",
     "VelocitySweep",
     "analyze",
     "analyze_terms",
+    "analyze_batch",
+    "analyze_terms_batch",
+    "iter_analyze_batch",
     "velocity_sweep",
 ]
 
-
-@dataclass(frozen=True)
-class DirectionalCapability:
-    """Largest acceleration along a unit direction.
-
-    Attributes
-    ----------
-    direction : (m,) ndarray
-        Unit direction.
-    max : float or None
-        Largest t with ``t * direction`` in the polytope (m/s^2); ``None``
-        when the line misses the polytope.
-    """
-
-    direction: NDArray[np.float64]
-    max: float | None
+DEFAULT_CHUNK_SIZE = 4096
+"""States per chunk: large enough to amortize numpy's per-call cost, small
+enough that a chunk of a 7-joint arm's work arrays stays in a few MB."""
 
 
-@dataclass(frozen=True)
-class CapabilityAnalysis:
-    """Acceleration capability of an arm at one state (q, qd).
+def _as_terms(terms: DynamicsTerms | BatchTerms) -> BatchTerms:
+    """Terms given by a user as a float64 stack (shapes are checked by the kernel)."""
+    stack = terms.stack() if isinstance(terms, DynamicsTerms) else terms
+    values = {}
+    for name in ("q", "qd", "M", "C", "G", "J", "jdot_qdot", "x"):
+        try:
+            values[name] = np.asarray(getattr(stack, name), dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name} must be numeric, got {getattr(stack, name)!r}") from None
+    return BatchTerms(**values)
 
-    Attributes
-    ----------
-    robot : str
-        Robot name.
-    terms : DynamicsTerms
-        M, C, G, J, jdot_qdot and x at the state.
-    x_vel, x_grav, x_bias : (m,) ndarray
-        Biases of Eqs. (6), (7) and (12), in m/s^2.
-    polytope : AccelerationPolytope
-        Acceleration polytope corrected for gravity and velocity.
-    ellipsoid : Ellipsoid
-        Weighted dynamic manipulability ellipsoid centred on ``x_bias``.
-    ellipsoid_gravity_only : Ellipsoid
-        The same ellipsoid centred on ``x_grav`` (the robot at rest).
-    kinematic_ellipsoid : Ellipsoid
-        ``{J qd : |qd| <= 1}``.
-    radius : float
-        Acceleration radius r* at this state.
-    margin : float
-        Signed distance from zero acceleration to the polytope boundary.
-    directional : DirectionalCapability or None
-        Present when a direction was asked for.
-    """
 
-    robot: str
-    terms: DynamicsTerms
-    x_vel: NDArray[np.float64]
-    x_grav: NDArray[np.float64]
-    x_bias: NDArray[np.float64]
-    polytope: AccelerationPolytope
-    ellipsoid: Ellipsoid
-    ellipsoid_gravity_only: Ellipsoid
-    kinematic_ellipsoid: Ellipsoid
-    radius: float
-    margin: float
-    directional: DirectionalCapability | None = None
-
-    def to_dict(self) -> dict:
-        """The JSON form printed by ``dynmanip analyze --json`` (nested lists, SI units)."""
-        t = self.terms
-
-        def ell(e: Ellipsoid) -> dict:
-            return {"center": e.center.tolist(), "axes": e.axes.tolist(), "radii": e.radii.tolist()}
-
-        out = {
-            "robot": self.robot,
-            "q": t.q.tolist(),
-            "qd": t.qd.tolist(),
-            "M": t.M.tolist(),
-            "C": t.C.tolist(),
-            "G": t.G.tolist(),
-            "J": t.J.tolist(),
-            "jdot_qdot": t.jdot_qdot.tolist(),
-            "x_vel": self.x_vel.tolist(),
-            "x_grav": self.x_grav.tolist(),
-            "x_bias": self.x_bias.tolist(),
-            "polytope": {
-                "vertices": self.polytope.vertices.tolist(),
-                "normals": self.polytope.normals.tolist(),
-                "offsets": self.polytope.offsets.tolist(),
-                "centroid": self.polytope.centroid.tolist(),
-            },
-            "ellipsoid": ell(self.ellipsoid),
-            "ellipsoid_gravity_only": ell(self.ellipsoid_gravity_only),
-            "radius": self.radius,
-            "margin": self.margin,
-        }
-        if self.directional is not None:
-            out["directional"] = {
-                "direction": self.directional.direction.tolist(),
-                "max": self.directional.max,
-            }
-        return out
+def _single(result: Evaluation, terms: DynamicsTerms, robot: str, d) -> CapabilityAnalysis:
+    """Row 0 of an evaluation as a :class:`CapabilityAnalysis`."""
+    P = result.polytopes.item(0, AccelerationPolytope)
+    axes, radii = result.ellipsoid_axes[0], result.ellipsoid_radii[0]
+    x_vel = result.x_vel[0]
+    directional = None
+    if result.directional is not None:
+        t = float(result.directional[0])
+        directional = build(DirectionalCapability, direction=d, max=None if np.isnan(t) else t)
+    margin = float(result.margin[0])
+    return build(
+        CapabilityAnalysis,
+        robot=robot,
+        terms=terms,
+        x_vel=x_vel,
+        x_grav=result.x_grav[0],
+        x_bias=result.x_bias[0],
+        polytope=P,
+        ellipsoid=build(Ellipsoid, center=P.center, axes=axes, radii=radii),
+        # centred like the polytope without the velocity bias: x_grav + J M^-1 (lo + hi) / 2
+        ellipsoid_gravity_only=build(Ellipsoid, center=P.center - x_vel, axes=axes, radii=radii),
+        radius=max(0.0, margin) + 0.0,  # = acceleration_radius(polytope); no -0.0
+        margin=margin,
+        directional=directional,
+    )
 
 
 def analyze_terms(
@@ -154,69 +105,12 @@ def analyze_terms(
     robot : str
         Name recorded in the result.
     """
-    # the checks of torque_to_acceleration, then those of the bias functions
-    M = check_square("M", terms.M)
-    J = check_matrix("J", terms.J, (None, M.shape[0]))
-    _check_symmetric(M)
-    _check_positive_definite(M)
-    m, n = J.shape
+    stack = _as_terms(terms)
+    n, m = stack.M.shape[-1], stack.J.shape[-2] if stack.J.ndim == 3 else 0
     lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
-    C = check_vector("C", terms.C, n)
-    G = check_vector("G", terms.G, n)
-    jdot_qdot = check_vector("jdot_qdot", terms.jdot_qdot, m)
-    return _analysis(terms, J, M, C, G, jdot_qdot, lo, hi, direction, robot)
-
-
-def _analysis(terms, J, M, C, G, jdot_qdot, lo, hi, direction, robot) -> CapabilityAnalysis:
-    """:func:`analyze_terms` on validated arrays (M checked symmetric positive definite)."""
-    # The same arithmetic as velocity_bias, gravity_bias, acceleration_polytope,
-    # dynamic_manipulability_ellipsoid, kinematic_ellipsoid and signed_margin,
-    # with J M^-1 solved once (not five times), one SVD call for both J M^-1 L
-    # (the polytope's rank and both dynamic ellipsoids, which differ only in
-    # their centres) and J (the kinematic ellipsoid), and the column norms of
-    # J M^-1 L shared by the zonotope and the margin's tolerance.
-    JMinv = _jminv(J, M)
-    m, n = JMinv.shape
-    x_vel = -JMinv @ C + jdot_qdot
-    x_grav = -JMinv @ G
-    x_bias = x_vel + x_grav
-    offset = JMinv @ (0.5 * (lo + hi))
-    maps = np.empty((2, n, m)).transpose(0, 2, 1)  # Fortran-ordered maps, like JMinv
-    gens = np.multiply(JMinv, 0.5 * (hi - lo), out=maps[0])
-    maps[1] = J
-    U, s, _ = _linalg.svd(maps)
-    norms = np.sqrt((gens * gens).sum(axis=0))  # = _column_norms(gens)
-    polytope = _zonotope(
-        gens, x_bias + offset, svd=(U[0], s[0], None), norms=norms, cls=AccelerationPolytope
-    )
-    axes, radii = _principal_axes(U, s)
-    ellipsoid = Ellipsoid(center=x_bias + offset, axes=axes[0], radii=radii[0])
-    directional = None
-    if direction is not None:
-        d = check_direction("direction", direction, m)
-        directional = DirectionalCapability(d, directional_capability(polytope, d))
-    margin = None
-    if polytope.rank == m:  # signed_margin(polytope) when zero acceleration is inside
-        slack = float(polytope.offsets.min())
-        scale = float(norms.max()) if norms.size else 0.0
-        if slack > RANK_RTOL * max(1.0, scale, float(np.abs(polytope.center).max())):
-            margin = slack
-    if margin is None:
-        margin = signed_margin(polytope)  # outside or flat: the distance, by least squares
-    return CapabilityAnalysis(
-        robot=robot,
-        terms=terms,
-        x_vel=x_vel,
-        x_grav=x_grav,
-        x_bias=x_bias,
-        polytope=polytope,
-        ellipsoid=ellipsoid,
-        ellipsoid_gravity_only=Ellipsoid(center=x_grav + offset, axes=axes[0], radii=radii[0]),
-        kinematic_ellipsoid=Ellipsoid(center=np.zeros(m), axes=axes[1], radii=radii[1]),
-        radius=max(0.0, margin),  # = acceleration_radius(polytope)
-        margin=margin,
-        directional=directional,
-    )
+    d = None if direction is None else check_direction("direction", direction, m)
+    result = evaluate(stack, lo, hi, d)
+    return _single(result, stack[0], robot, d)
 
 
 def analyze(
@@ -226,7 +120,7 @@ def analyze(
 
     Parameters
     ----------
-    robot : Robot
+    robot : RobotModel
     q : (n,) array_like
         Joint positions.
     qd : (n,) array_like, optional
@@ -245,64 +139,177 @@ def analyze(
     >>> a.x_vel.round(3).tolist()
     [1.072, 3.697]
     """
-    if qd is None:
-        qd = np.zeros(robot.n)
-    terms = dynamics_terms(robot, q, qd)
-    lo, hi = robot.tau_min, robot.tau_max
-    if not hasattr(robot, "_state_terms"):  # any object with the Robot methods
-        return analyze_terms(terms, tau_min=lo, tau_max=hi, direction=direction, robot=robot.name)
-    # A Robot: dynamics_terms checked q, qd and the velocity terms, and M is
-    # symmetric by construction; what is left of analyze_terms' checks is
-    # done cheaply, and where a cheap test fails analyze_terms runs them all
-    # (so the errors are the same).
-    M, J, G = terms.M, terms.J, terms.G
-    n = M.shape[0]
-    finite = np.isfinite(M).all() and np.isfinite(J).all() and np.isfinite(G).all()
-    if not (finite and _fine(lo, hi, n)):
-        return analyze_terms(terms, tau_min=lo, tau_max=hi, direction=direction, robot=robot.name)
-    _check_positive_definite(M)
-    return _analysis(terms, J, M, terms.C, G, terms.jdot_qdot, lo, hi, direction, robot.name)
+    q = check_joint_vector("q", q, robot)
+    qd = np.zeros(robot.n) if qd is None else check_joint_vector("qd", qd, robot)
+    d = None if direction is None else check_direction("direction", direction, robot.m)
+    lo, hi = torque_limits(robot)
+    terms = robot.batch_terms(q[None], qd[None], check_input=False)
+    result = evaluate(terms, lo, hi, d)
+    return _single(result, terms[0], robot.name, d)
 
 
-def _fine(lo, hi, n: int) -> bool:
-    """Whether ``check_torque_limits(n, tau_min=lo, tau_max=hi)`` would accept ``lo, hi``
-    as they are (finite float64 (n,) arrays with hi > lo); False when unsure."""
-    if not (
-        type(lo) is np.ndarray
-        and type(hi) is np.ndarray
-        and lo.dtype == np.float64
-        and hi.dtype == np.float64
-        and lo.shape == (n,)
-        and hi.shape == (n,)
-    ):
-        return False
-    lows, highs = lo.tolist(), hi.tolist()  # Python floats: no numpy warnings on inf or nan
-    finite = math.isfinite(sum(lows) + sum(highs))  # (or an overflow: then unsure)
-    return n > 0 and finite and all(map(float.__lt__, lows, highs))
+def analyze_terms_batch(
+    terms: BatchTerms,
+    *,
+    tau_min: ArrayLike,
+    tau_max: ArrayLike,
+    direction: ArrayLike | None = None,
+    robot: str = "",
+    facets: bool = True,
+    polytopes: bool = False,
+) -> BatchAnalysis:
+    """The batched analysis from precomputed dynamics terms (plain arrays, one chunk).
 
-
-def _principal_axes(U, s):
-    """Axes and radii of :func:`~dynmanip.ellipsoid._ellipsoid_from_svd` for a stack of SVDs.
-
-    ``U`` (N, m, m) and ``s`` (N, p) as from ``np.linalg.svd`` of an (N, m, n)
-    stack; returns axes (N, m, m) (one unit axis per row, largest-magnitude
-    component positive) and radii (N, m) (zero-padded when p < m).
+    Parameters
+    ----------
+    terms : BatchTerms
+        Stacked M, C, G, J, jdot_qdot and x.
+    tau_min, tau_max : (n,) array_like
+        Torque limits.
+    direction : (m,) array_like, optional
+    robot : str
+        Name recorded in the result.
+    facets : bool, default True
+        Keep the packed facets.
+    polytopes : bool, default False
+        Keep the polytopes (a :class:`~dynmanip.zonotope.ZonotopeBatch`).
     """
-    N, m = U.shape[0], U.shape[1]
-    axes = U.transpose(0, 2, 1).copy()
-    rows = axes.reshape(N * m, m)
-    lead = np.abs(rows).argmax(axis=1)
-    rows *= np.sign(rows.ravel().take(lead + _row_starts(N * m, m)))[:, None]
-    radii = np.zeros((N, m))
-    radii[:, : s.shape[1]] = s
-    return axes, radii
+    stack = _as_terms(terms)
+    n = stack.M.shape[-1]
+    m = stack.J.shape[-2] if stack.J.ndim == 3 else 0
+    lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
+    d = None if direction is None else check_direction("direction", direction, m)
+    return _batch(stack, lo, hi, d, robot, facets, polytopes)
 
 
-@functools.lru_cache(maxsize=16)
-def _row_starts(rows: int, width: int):
-    starts = np.arange(rows) * width
-    starts.setflags(write=False)
-    return starts
+def _batch(
+    terms: BatchTerms, lo, hi, d, robot: str, facets: bool, polytopes: bool = False
+) -> BatchAnalysis:
+    r = evaluate(terms, lo, hi, d)
+    P = r.polytopes
+    return build(
+        BatchAnalysis,
+        robot=robot,
+        q=terms.q,
+        qd=terms.qd,
+        x=terms.x,
+        x_vel=r.x_vel,
+        x_grav=r.x_grav,
+        x_bias=r.x_bias,
+        center=P.center,
+        radius=np.maximum(r.margin, 0.0) + 0.0,  # + 0.0: no -0.0 on the boundary
+        margin=r.margin,
+        direction=d,
+        directional=r.directional,
+        ellipsoid_radii=r.ellipsoid_radii,
+        ellipsoid_axes=r.ellipsoid_axes,
+        rank=P.rank,
+        facet_count=P.facet_count,
+        normals=P.normals if facets else None,
+        offsets=P.offsets if facets else None,
+        generic=P.generic,
+        polytopes=P if polytopes else None,
+    )
+
+
+def iter_analyze_batch(
+    robot,
+    Q: ArrayLike,
+    QD: ArrayLike | None = None,
+    *,
+    direction: ArrayLike | None = None,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    facets: bool = True,
+    polytopes: bool = False,
+) -> Iterator[tuple[int, BatchAnalysis]]:
+    """Yield ``(start, result)`` for consecutive chunks of the states.
+
+    ``result`` covers rows ``start : start + len(result)`` of ``Q``; only one
+    chunk's arrays are alive at a time.
+
+    Parameters
+    ----------
+    robot, Q, QD, direction, chunk_size, facets, polytopes
+        As for :func:`analyze_batch`.
+
+    Yields
+    ------
+    start : int
+    result : BatchAnalysis
+    """
+    Q, QD = check_states(robot.n, Q, QD)
+    chunk_size = check_positive_int("chunk_size", chunk_size)
+    d = None if direction is None else check_direction("direction", direction, robot.m)
+    lo, hi = torque_limits(robot)
+    for start in range(0, Q.shape[0], chunk_size):
+        stop = min(start + chunk_size, Q.shape[0])
+        terms = robot.batch_terms(Q[start:stop], QD[start:stop], check_input=False)
+        try:
+            part = _batch(terms, lo, hi, d, robot.name, facets, polytopes)
+        except StateError as exc:  # name the state by its row of Q, not of the chunk
+            raise exc.shifted(start, Q.shape[0]) from None
+        yield start, part
+
+
+def analyze_batch(
+    robot,
+    Q: ArrayLike,
+    QD: ArrayLike | None = None,
+    *,
+    direction: ArrayLike | None = None,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    facets: bool = True,
+    polytopes: bool = False,
+    progress: Callable[[int], object] | None = None,
+) -> BatchAnalysis:
+    """The capability analysis of :func:`analyze` at N states.
+
+    Parameters
+    ----------
+    robot : RobotModel
+    Q : (N, n) array_like
+        Joint positions, one state per row.
+    QD : (N, n) array_like, optional
+        Joint velocities; zero (at rest) by default.
+    direction : (m,) array_like, optional
+        Task-space direction for the directional capability.
+    chunk_size : int, default 4096
+        States per chunk; bounds the working memory.
+    facets : bool, default True
+        Keep the packed facets (``normals``, ``offsets``); False saves
+        ``N F (m + 1)`` floats when only the scalar measures are wanted.
+    polytopes : bool, default False
+        Keep the polytopes themselves (``result.polytopes``, a
+        :class:`~dynmanip.zonotope.ZonotopeBatch`).
+    progress : callable, optional
+        Called with the number of states finished after each chunk (e.g.
+        ``tqdm(...).update``).
+
+    Returns
+    -------
+    BatchAnalysis
+
+    Examples
+    --------
+    >>> from dynmanip.robot import chiacchio3
+    >>> res = analyze_batch(chiacchio3(), [[1.5708, -1.5708, -1.5708]] * 2, [[1, 1, 1], [0, 0, 0]])
+    >>> res.x_vel.round(3).tolist()
+    [[1.072, 3.697], [0.0, 0.0]]
+    """
+    Q, QD = check_states(robot.n, Q, QD)
+    parts = []
+    for _, part in iter_analyze_batch(
+        robot, Q, QD, direction=direction, chunk_size=chunk_size, facets=facets,
+        polytopes=polytopes,
+    ):  # fmt: skip
+        parts.append(part)
+        if progress is not None:
+            progress(len(part))
+    if not parts:  # N = 0
+        d = None if direction is None else check_direction("direction", direction, robot.m)
+        terms = robot.batch_terms(Q, QD)
+        return _batch(terms, *torque_limits(robot), d, robot.name, facets, polytopes)
+    return BatchAnalysis.concatenate(parts)
 
 
 @dataclass(frozen=True)
@@ -344,7 +351,7 @@ def velocity_sweep(robot, q: ArrayLike, qd_direction: ArrayLike, omega: ArrayLik
 
     Parameters
     ----------
-    robot : Robot
+    robot : RobotModel
     q : (n,) array_like
     qd_direction : (n,) array_like
         Non-zero joint-velocity direction (the paper: [1, 1, 1]).
@@ -362,9 +369,6 @@ def velocity_sweep(robot, q: ArrayLike, qd_direction: ArrayLike, omega: ArrayLik
     >>> round(s.beta, 2)
     1.28
     """
-    from ._validation import check_vector
-    from .capability import empirical_beta
-
     q = check_vector("q", q, robot.n)
     direction = check_vector("qd_direction", qd_direction, robot.n)
     if not np.any(direction):
@@ -373,19 +377,18 @@ def velocity_sweep(robot, q: ArrayLike, qd_direction: ArrayLike, omega: ArrayLik
     if omega.size == 0:
         raise ValueError("omega must have at least one entry")
     qd = omega[:, None] * direction
-    results = [analyze(robot, q, v) for v in qd]
+    res = analyze_batch(robot, np.tile(q, (omega.size, 1)), qd, facets=False)
     moving = np.any(qd != 0, axis=1)
-    x_vel = np.array([r.x_vel for r in results])
-    beta = empirical_beta(x_vel[moving], qd[moving]) if moving.any() else float("nan")
+    beta = empirical_beta(res.x_vel[moving], qd[moving]) if moving.any() else float("nan")
     return VelocitySweep(
         q=q,
         qd_direction=direction,
         omega=omega,
         speed=np.abs(omega) * np.linalg.norm(direction),
         qd=qd,
-        radius=np.array([r.radius for r in results]),
-        margin=np.array([r.margin for r in results]),
-        x_vel=x_vel,
-        x_grav=np.array([r.x_grav for r in results]),
+        radius=res.radius,
+        margin=res.margin,
+        x_vel=res.x_vel,
+        x_grav=res.x_grav,
         beta=beta,
     )

@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import re
 import sys
 from collections.abc import Sequence
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "build_parser", "in_option_terms"]
 
 # Subcommand modules, in the order they are listed in --help.
 _SUBCOMMANDS = (
@@ -29,6 +30,20 @@ _SUBCOMMANDS = (
 )
 
 _NEGATIVE_VALUE = re.compile(r"^-(\d|\.\d|pi)", re.IGNORECASE)
+_LEADING_NAME = re.compile(r"^((?:state \d+: )?)([a-z_][a-z0-9_]*)(?= must| is |: )")
+
+
+def in_option_terms(message: str, options: dict[str, str]) -> str:
+    """A library message about an argument, in the words of the command line.
+
+    The library names its arguments (``q must have 3 entries ...``); the
+    command line calls them by their options (``--q must have 3 entries ...``).
+    ``options`` maps argument names to option strings.
+    """
+    match = _LEADING_NAME.match(message)
+    if match and match.group(2) in options:
+        return match.group(1) + options[match.group(2)] + message[match.end(2) :]
+    return message
 
 
 class _Parser(argparse.ArgumentParser):
@@ -72,6 +87,8 @@ def _join_negative_values(argv: Sequence[str]) -> list[str]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``dynmanip`` console script."""
     argv = list(sys.argv[1:] if argv is None else argv)
+    # The command line writes figures to files and never shows them.
+    os.environ.setdefault("MPLBACKEND", "Agg")
     parser = build_parser()
     try:
         args = parser.parse_args(_join_negative_values(argv))
@@ -81,7 +98,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args) or 0)
     # ValueError: bad input; ArithmeticError: e.g. a simulation diverging for an absurd payload.
     except (ValueError, ArithmeticError) as exc:
-        message = " ".join(str(exc).split())
+        message = in_option_terms(" ".join(str(exc).split()), getattr(args, "options", {}))
         sys.stderr.write(f"dynmanip {args.command}: error: {message}\n")
         return 2
     except BrokenPipeError:  # e.g. piped into `head`

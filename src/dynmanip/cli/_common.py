@@ -18,6 +18,7 @@ __all__ = [
     "vector_arg",
     "dump_json",
     "format_vector",
+    "option_names",
 ]
 
 
@@ -79,6 +80,21 @@ def vector_arg(name: str):
 
     convert.__name__ = name  # argparse shows this name in its messages
     return convert
+
+
+def option_names(parser: argparse.ArgumentParser, **aliases: str) -> dict[str, str]:
+    """Library argument names -> the subcommand's options (``tau_limits`` -> ``--tau-limits``).
+
+    Every option's destination maps to its first long spelling; ``aliases``
+    add library names that differ from the destinations (``drive="--drive-joint"``).
+    """
+    names = {}
+    for action in parser._actions:
+        long = [s for s in action.option_strings if s.startswith("--")]
+        if long and action.dest != "help":
+            names[action.dest] = long[0]
+    names.update(aliases)
+    return names
 
 
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:

@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 
 from ._common import (
-    CLIError,
     add_robot_arguments,
     dump_json,
     format_vector,
+    option_names,
     robot_from_args,
     vector_arg,
 )
@@ -37,19 +37,13 @@ def register(sub) -> None:
         help="task-space direction for the directional capability, e.g. -1,0",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.set_defaults(func=run)
+    parser.set_defaults(func=run, options=option_names(parser))
 
 
 def run(args: argparse.Namespace) -> int:
     from ..analysis import analyze
 
     robot = robot_from_args(args)
-    if args.q.size != robot.n:
-        raise CLIError(f"--q must have {robot.n} entries for {robot.name}, got {args.q.size}")
-    if args.qd is not None and args.qd.size != robot.n:
-        raise CLIError(f"--qd must have {robot.n} entries for {robot.name}, got {args.qd.size}")
-    if args.direction is not None and args.direction.size != robot.m:
-        raise CLIError(f"--direction must have {robot.m} entries, got {args.direction.size}")
     result = analyze(robot, args.q, args.qd, direction=args.direction)
     if args.json:
         dump_json(result.to_dict())

@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import os
 import shlex
 from pathlib import Path
 
-from ._common import CLIError
+from ._common import CLIError, option_names
 
 
 def register(sub) -> None:
-    from ..learning import METHODS
+    from ..lift import METHODS
 
     parser = sub.add_parser(
         "lift",
@@ -49,12 +50,12 @@ def register(sub) -> None:
     )
     parser.add_argument("--method", choices=METHODS, default="cmaes", help="search method (cmaes)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
-    parser.set_defaults(func=run)
+    parser.set_defaults(func=run, options=option_names(parser))
 
 
 def run(args: argparse.Namespace) -> int:
     from .. import __version__
-    from ..learning import LiftTask, policy_search
+    from ..lift import LiftTask, policy_search
     from ..report import write_csv
     from ..robot import load_robot
 
@@ -106,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
         "hold_max_speed_rad_s": report.max_speed,
         "time_upright_s": report.time_upright,
     }
-    policy = type(result.policy)(**{k: getattr(result.policy, k) for k in _PARAMS}, metadata=meta)
+    policy = dataclasses.replace(result.policy, metadata=meta)
     path = policy.to_json(out / "policy.json")
     gens = range(1, len(result.history) + 1)
     write_csv(
@@ -125,12 +126,8 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-_PARAMS = ("q_ref1", "kp1", "kd1", "q_ref2", "kp2", "kd2", "t_switch", "wrap")
-
-
 def _check(path: str, task) -> int:
-    from ..control import SwitchingPDPolicy
-    from ..learning import lift_cost, lift_success, rollout
+    from ..lift import SwitchingPDPolicy, lift_cost, lift_success, rollout
 
     policy = SwitchingPDPolicy.from_json(path)
     if policy.n != task.robot.n:

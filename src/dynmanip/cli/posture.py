@@ -11,6 +11,7 @@ from ._common import (
     add_robot_arguments,
     dump_json,
     format_vector,
+    option_names,
     robot_from_args,
     vector_arg,
 )
@@ -91,129 +92,60 @@ def register(sub) -> None:
         help="report the best samples without refining between their neighbours",
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.set_defaults(func=run)
+    parser.set_defaults(
+        func=run,
+        options=option_names(parser, q0="--q"),
+    )
 
 
-def _check_args(args: argparse.Namespace, robot) -> tuple[np.ndarray, np.ndarray, int]:
-    n, m = robot.n, robot.m
-    if args.q.size != n:
-        raise CLIError(f"--q must have {n} entries for {robot.name}, got {args.q.size}")
-    if args.direction.size != m:
-        raise CLIError(
-            f"--direction must have {m} entries (the task dimension), got {args.direction.size}"
-        )
-    if np.linalg.norm(args.direction) <= 1e-12:
-        raise CLIError(f"--direction must be a non-zero vector, got {args.direction.tolist()}")
+def _check_args(args: argparse.Namespace, robot) -> int:
+    """Checks of the CLI's own options (--drive-joint is 1-based); returns the 0-based drive."""
+    n = robot.n
     if not 1 <= args.drive_joint <= n:
         raise CLIError(f"--drive-joint must be a joint number in 1..{n}, got {args.drive_joint}")
-    if not np.isfinite(args.speed):
-        raise CLIError(f"--speed must be a finite number, got {args.speed}")
-    if n - m < 1:
+    if n - robot.m < 1:
         raise CLIError(
-            f"{robot.name} has no redundancy (n = {n} joints for an m = {m} task): there is no "
-            "self-motion to search"
+            f"{robot.name} has no redundancy (n = {n} joints for an m = {robot.m} task): there "
+            "is no self-motion to search"
         )
-    if args.points < 1:
-        raise CLIError(f"--points must be a positive integer, got {args.points}")
     if args.range is not None and (args.range.size != 2 or args.range[0] >= args.range[1]):
         raise CLIError(f"--range must be LO,HI with LO < HI, got {args.range.tolist()}")
-    return args.q, args.direction, args.drive_joint - 1
-
-
-def _within(qs: np.ndarray, drive: int, rng) -> np.ndarray:
-    """The samples with the drive joint in ``rng``; raises if none."""
-    if rng is None:
-        return qs
-    keep = (qs[:, drive] >= rng[0]) & (qs[:, drive] <= rng[1])
-    if not keep.any():
-        raise CLIError(
-            f"no configuration of the self-motion has joint {drive + 1} within --range "
-            f"{rng.tolist()}"
-        )
-    return qs[keep]
-
-
-def _is_one_piece(qs: np.ndarray, kept: np.ndarray) -> bool:
-    """Whether ``kept`` is one contiguous run of the curve ``qs`` (refinement needs neighbours)."""
-    if kept.shape[0] == qs.shape[0]:
-        return True
-    steps = np.linalg.norm(np.diff(kept, axis=0), axis=1)
-    typical = np.median(np.linalg.norm(np.diff(qs, axis=0), axis=1))
-    return bool(np.all(steps <= 3.0 * typical))
-
-
-def _closed_form(robot, q0, drive, args) -> tuple[np.ndarray, dict]:
-    from ..redundancy import planar3_self_motion
-
-    sm = planar3_self_motion(robot.lengths, q0)
-    q1 = sm.grid(args.points)
-    other = -sm.elbow
-    if args.branch == "start":
-        qs = sm.configurations(q1)
-    elif args.branch == "other":
-        qs = sm.configurations(q1, other)
-    else:  # the loop: up the start's branch, back along the other
-        qs = np.vstack([sm.configurations(q1), sm.configurations(q1[::-1], other)])
-    sign = {1: "q3 > 0", -1: "q3 < 0"}
-    branch = {
-        "start": f"{sign[sm.elbow]} (the start's)",
-        "other": sign[other],
-        "both": "both (the whole loop)",
-    }[args.branch]
-    info = {
-        "method": "closed-form",
-        "branch": branch,
-        "q1_range": [sm.q1_min, sm.q1_max],
-        "q1_ends": list(sm.ends),
-    }
-    info["_all"] = qs
-    return _within(qs, drive, args.range), info
-
-
-def _continuation(robot, q0, drive, args) -> tuple[np.ndarray, dict]:
-    from ..redundancy import trace_self_motion
-
-    if robot.n - robot.m != 1:
-        raise CLIError(
-            f"{robot.name} has {robot.n - robot.m} degrees of redundancy (n = {robot.n}, m = "
-            f"{robot.m}); the self-motion search needs exactly one (numerical continuation "
-            "traces a curve)"
-        )
-    if not (np.isfinite(args.step) and args.step > 0):
-        raise CLIError(f"--step must be a positive number (rad), got {args.step}")
-    if args.max_points < 2:
-        raise CLIError(f"--max-points must be at least 2, got {args.max_points}")
-    curve = trace_self_motion(robot, q0, step=args.step, max_points=args.max_points, drive=drive)
-    info = {
-        "method": "continuation",
-        "closed": curve.closed,
-        "ends": list(curve.ends),
-        "step": args.step,
-        "max_position_error": float(curve.position_error.max()),
-    }
-    info["_all"] = curve.q
-    return _within(curve.q, drive, args.range), info
+    return args.drive_joint - 1
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..redundancy import posture_search, self_motion_velocity
+    from .._validation import check_direction, check_joint_vector, check_number
+    from ..redundancy import posture_search, self_motion, self_motion_velocity
 
     robot = robot_from_args(args)
-    q0, direction, drive = _check_args(args, robot)
+    q0 = check_joint_vector("q0", args.q, robot)
+    direction = check_direction("direction", args.direction, robot.m)
+    check_number("speed", args.speed)
+    drive = _check_args(args, robot)
     # A singular start, or a drive joint the self-motion turns back in, fails here.
     self_motion_velocity(robot.jacobian(q0), drive, args.speed)
-    planar3 = bool(getattr(robot, "planar", False)) and robot.n == 3 and robot.m == 2
-    qs, info = (_closed_form if planar3 else _continuation)(robot, q0, drive, args)
-    # --range may cut the loop into pieces; refining between the ends of two pieces would
-    # interpolate across a gap, so refinement is then switched off (and said).
-    refine = not args.no_refine
-    if refine and args.range is not None and not _is_one_piece(info.pop("_all"), qs):
-        refine = False
-        info["note"] = "--range splits the self-motion into pieces: samples not refined"
-    info.pop("_all", None)
-    x0 = robot.position(q0)
+    curve = self_motion(
+        robot,
+        q0,
+        drive=drive,
+        points=args.points,
+        branch=args.branch,
+        step=args.step,
+        max_points=args.max_points,
+    )
+    info = curve.describe()
+    qs, refine = curve.q, not args.no_refine
+    if args.range is not None:
+        try:
+            qs, one_piece = curve.within(drive, *args.range)
+        except ValueError as exc:
+            raise CLIError(f"--range: {exc}") from None
+        # Refining between the ends of two pieces would interpolate across a gap.
+        if refine and not one_piece:
+            refine = False
+            info["note"] = "--range splits the self-motion into pieces: samples not refined"
     search = posture_search(
-        robot, qs, direction, drive=drive, speed=args.speed, x=x0, refine=refine
+        robot, qs, direction, drive=drive, speed=args.speed, x=curve.x, refine=refine
     )
     out = {
         "robot": robot.name,

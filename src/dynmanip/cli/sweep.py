@@ -3,13 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from ._common import CLIError, add_robot_arguments, robot_from_args, vector_arg
+from ._common import CLIError, add_robot_arguments, option_names, robot_from_args, vector_arg
 
 
 def register(sub) -> None:
@@ -48,7 +45,7 @@ def register(sub) -> None:
     where.add_argument("--scheduler", default=None, help="address of a Dask scheduler")
     parser.add_argument("--out", required=True, type=Path, help="output directory")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.set_defaults(func=run)
+    parser.set_defaults(func=run, options=option_names(parser))
 
 
 def _dask_client(args):
@@ -72,15 +69,11 @@ def _dask_client(args):
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from ..report import write_csv, write_json
-    from ..sweep import sweep, sweep_spec
+    from ..plotting import radius_histogram_figure
+    from ..report import save_figure, write_csv, write_json
+    from ..sweep import check_reductions, sweep, sweep_spec
 
     robot = robot_from_args(args)
-    if args.direction is not None and args.direction.size != robot.n:
-        raise CLIError(
-            f"--direction must have {robot.n} entries (joint space of {robot.name}), "
-            f"got {args.direction.size}"
-        )
     states = {
         "grid": args.grid,
         "samples": args.samples,
@@ -91,13 +84,7 @@ def run(args: argparse.Namespace) -> int:
     }
     # Validate everything before any side effect (folder, progress bar, cluster).
     sweep_spec(robot, **states)
-    if args.bins < 1:
-        raise CLIError(f"--bins must be a positive integer, got {args.bins}")
-    if args.worst < 0:
-        raise CLIError(f"--worst must be a non-negative integer, got {args.worst}")
-    if args.r_max is not None and not (math.isfinite(args.r_max) and args.r_max > 0):
-        raise CLIError(f"--r-max must be a positive number, got {args.r_max}")
-    args.out.mkdir(parents=True, exist_ok=True)
+    check_reductions(args.bins, args.worst, args.r_max)
     client = cluster = None
     if args.workers is not None or args.scheduler is not None:
         client, cluster = _dask_client(args)
@@ -128,6 +115,7 @@ def run(args: argparse.Namespace) -> int:
 
     st = result.stats
     edges = st.edges
+    args.out.mkdir(parents=True, exist_ok=True)
     write_csv(
         args.out / "radius_histogram.csv",
         {
@@ -149,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
     write_csv(args.out / "worst_states.csv", worst_cols)
     summary = result.to_dict()
     write_json(args.out / "summary.json", summary)
-    _histogram_figure(result, args.out / "radius_histogram")
+    save_figure(radius_histogram_figure(result), args.out / "radius_histogram")
     mode = f"grid {args.grid}^{robot.n}" if args.grid is not None else f"{args.samples} samples"
     print(f"robot: {robot.name}  states: {summary['states']} ({mode}, seed {args.seed})")
     print(f"joint speed |qd| = {args.speed:g} rad/s, direction: {summary['direction_mode']}")
@@ -164,39 +152,3 @@ def run(args: argparse.Namespace) -> int:
     )
     print(f"wrote {args.out}/radius_histogram.png|svg|csv, worst_states.csv, summary.json")
     return 0
-
-
-def _histogram_figure(result, stem: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from ..report import save_figure
-
-    st = result.stats
-    edges = st.edges
-    centers = 0.5 * (edges[:-1] + edges[1:])
-    width = np.diff(edges)
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    ax.bar(centers, st.hist_static, width=width, color="0.7", label="at rest (qd = 0)")
-    ax.step(
-        edges,
-        np.append(st.hist_moving, st.hist_moving[-1:]),
-        where="post",
-        color="C3",
-        lw=1.8,
-        label=f"moving, |qd| = {result.spec.speed:g} rad/s",
-    )
-    ax.axvline(result.global_radius, color="C3", ls="--", lw=1)
-    ax.axvline(result.global_radius_static, color="0.4", ls="--", lw=1)
-    ax.set_xlabel("acceleration radius r* (m/s$^2$)")
-    ax.set_ylabel("states")
-    ax.set_title(
-        f"{result.robot}: r* over {result.spec.count} states "
-        f"(dashed: min, the global acceleration radius)",
-        fontsize=9,
-    )
-    ax.legend(fontsize=8)
-    ax.set_xlim(edges[0], edges[-1])
-    save_figure(fig, stem)

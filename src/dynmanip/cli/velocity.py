@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from ._common import (
-    CLIError,
     add_robot_arguments,
     dump_json,
     format_vector,
+    option_names,
     robot_from_args,
     vector_arg,
 )
@@ -55,28 +55,17 @@ def register(sub) -> None:
     parser.add_argument(
         "--out", default=None, help="folder for the figure (PNG + SVG) and its data (CSV)"
     )
-    parser.set_defaults(func=run)
+    parser.set_defaults(func=run, options=option_names(parser, qd_scale="--qd-limits"))
 
 
 def run(args: argparse.Namespace) -> int:
+    from .._validation import check_number
     from ..velocity_map import velocity_analysis
 
-    if not math.isfinite(args.speed) or args.speed < 0:
-        raise CLIError(f"--speed must be a finite non-negative number, got {args.speed}")
-    if not (0.0 < args.fraction <= 1.0):  # also rejects nan
-        raise CLIError(f"--fraction must lie in (0, 1], got {args.fraction}")
+    speed = check_number("speed", args.speed, minimum=0, unit="rad/s")  # before any output
     robot = robot_from_args(args)
-    if args.q.size != robot.n:
-        raise CLIError(f"--q must have {robot.n} entries for {robot.name}, got {args.q.size}")
-    if args.qd_limits is not None:
-        if args.qd_limits.size != robot.n:
-            raise CLIError(f"--qd-limits must have {robot.n} entries, got {args.qd_limits.size}")
-        if np.any(args.qd_limits <= 0):
-            raise CLIError(f"--qd-limits must be positive, got {args.qd_limits.tolist()}")
-    if robot.m not in (2, 3):
-        raise CLIError(f"velocity needs a 2- or 3-D task space, got m = {robot.m}")
     va = velocity_analysis(robot, args.q, fraction=args.fraction, qd_scale=args.qd_limits)
-    files = write_figure(robot, va, args.speed, Path(args.out)) if args.out else []
+    files = write_figure(va, speed, Path(args.out)) if args.out else []
     if args.json:
         out = va.to_dict(args.speed)
         if files:
@@ -137,43 +126,16 @@ def format_velocity(va, speed: float) -> str:
     return "\n".join(lines)
 
 
-def write_figure(robot, va, speed: float, out: Path) -> list[Path]:
+def write_figure(va, speed: float, out: Path) -> list[Path]:
     """The velocity manipulability picture and the r*(q, v) curve, with CSVs beside them."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    from ..plotting import velocity_figure
     from ..report import save_figure, write_csv
-    from ..velocity_map import plot_robust_radius, plot_velocity_manipulability
 
-    out.mkdir(parents=True, exist_ok=True)
+    S = va.bias_set(speed)  # checks the speed and the task dimension before writing
     m = va.H.shape[0]
-    proj = "3d" if m == 3 else None
-    unit = "rad/s" if va.qd_scale is None else "scaled units"
-    fig = plt.figure(figsize=(17, 5.8))
-    grid = fig.add_gridspec(1, 3, width_ratios=[1.15, 1.0, 1.0], wspace=0.3)
-    ax1 = fig.add_subplot(grid[0], projection=proj)
-    plot_velocity_manipulability(va, speed, ax1)
-    ax1.set_title(f"(a) polytope at rest and what |qd| <= {speed:g} {unit} does to it")
-    ax2 = fig.add_subplot(grid[1], projection=proj)
-    plot_bias_set_panel(va, ax2)
-    ax2.set_title("(b) velocity-bias set {x_vel : |qd| <= 1}")
-    for ax in (ax1, ax2):
-        ax.set_xlabel("x acceleration (m/s$^2$)")
-        ax.set_ylabel("y acceleration (m/s$^2$)")
-        if m == 3:
-            ax.set_zlabel("z acceleration (m/s$^2$)")
-        else:
-            ax.set_aspect("equal")
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, fontsize=8)
-    ax3 = fig.add_subplot(grid[2])
-    plot_robust_radius(va.robustness, ax3)
-    ax3.axvline(speed, color="0.5", lw=0.8, ls="-.")
-    ax3.set_title(f"(c) velocity-robust acceleration radius, {va.robot}")
-    ax3.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, fontsize=8)
+    fig = velocity_figure(va, speed)
+    out.mkdir(parents=True, exist_ok=True)
     files = save_figure(fig, out / "velocity")
-    S = va.bias_set(speed)
     cols = {f"boundary_{'xyz'[k]}": S.boundary[:, k] for k in range(m)}
     cols.update({f"direction_{'xyz'[k]}": S.directions[:, k] for k in range(m)})
     cols["support"] = S.support
@@ -188,21 +150,3 @@ def write_figure(robot, va, speed: float, out: Path) -> list[Path]:
         )
     )
     return files
-
-
-def plot_bias_set_panel(va, ax):
-    """The unit-speed velocity-bias set with the tight-beta circle and its maximiser."""
-    from ..plotting import plot_point, plot_vector
-    from ..velocity_map import plot_velocity_bias_set
-
-    b = va.map.beta
-    plot_velocity_bias_set(va.bias_set(1.0), ax, label="{x_vel(qd) : |qd| <= 1}")
-    x_star = b.beta * b.direction
-    if va.H.shape[0] == 2:
-        t = np.linspace(0, 2 * np.pi, 361)
-        circle = b.beta * np.column_stack([np.cos(t), np.sin(t)])
-        ax.plot(*circle.T, ":", color="k", lw=1, label=f"|x_vel| = beta = {b.beta:.4g}")
-        plot_vector(np.zeros(2), x_star, ax, color="k")
-    plot_point(np.zeros(va.H.shape[0]), ax, facecolor="k", size=5)
-    plot_point(x_star, ax, facecolor="white", edgecolor="k", size=6, label="max |x_vel|")
-    return ax

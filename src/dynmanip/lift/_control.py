@@ -11,7 +11,7 @@ towards a second posture,
 with diagonal gains (optionally with the position error taken modulo 2 pi,
 ``wrap=True``).  The two reference postures, the four gain vectors and
 the switch time are the policy's parameters, found by trial and error
-(:mod:`dynmanip.learning`).  :class:`SwitchingPDPolicy` is the policy; it
+(:func:`~dynmanip.lift.policy_search`).  :class:`SwitchingPDPolicy` is the policy; it
 reads and writes the JSON policy files that ``dynmanip lift`` produces.
 """
 
@@ -221,7 +221,7 @@ class SwitchingPDPolicy:
 
     def to_json(self, path: str | os.PathLike) -> Path:
         """Write the policy (and its metadata) to a JSON file; returns the path."""
-        from .report import to_jsonable
+        from ..report import to_jsonable
 
         path = Path(path)
         text = json.dumps(to_jsonable(self.to_dict()), indent=2, allow_nan=False)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._validation import check_matrix, check_vector
+from .._validation import check_matrix, check_vector
 
 __all__ = [
     "plot_arm",

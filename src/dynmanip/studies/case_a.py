@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis import CapabilityAnalysis, VelocitySweep, analyze, velocity_sweep
+from ..plotting import figure1, figure2
 from ..report import (
     Check,
     StudyResult,
@@ -23,146 +24,26 @@ from ..report import (
     write_json,
 )
 from ..robot import Robot, chiacchio3
+from .paper import (
+    CASE_A_OMEGA_MAX,
+    CASE_A_PRINTED,
+    CASE_A_Q,
+    CASE_A_QD_DIRECTION,
+    PAPER_BETA,
+    PAPER_BETA_ROUNDING,
+    PRINTED_ROUNDING,
+)
 
-__all__ = [
-    "Q_CASE_A",
-    "QD_DIRECTION",
-    "PAPER",
-    "run",
-    "sweep",
-    "figure1",
-    "figure2",
-]
+__all__ = ["SWEEP_POINTS", "refine_exit", "run", "sweep"]
 
-Q_CASE_A = np.array([np.pi / 2, -np.pi / 2, -np.pi / 2])
-QD_DIRECTION = np.ones(3)
-OMEGA_MAX = 4.0
 SWEEP_POINTS = 401
-
-#: The values printed in Section III-A for w = 1 (three decimals).
-PAPER = {
-    "M": np.array([[4.494, 0.711, -0.100], [0.711, 0.861, 0.050], [-0.100, 0.050, 0.050]]),
-    "C": np.array([4.440, -0.680, -0.480]),
-    "G": np.array([12.569, 12.570, 0.000]),
-    "J": np.array([[-0.500, 0.500, 0.500], [0.800, 0.800, 0.000]]),
-    "Jqd_label": np.array([-3.200, 3.500]),  # printed as "J qd"
-    "x_vel": np.array([1.072, 3.697]),
-    "x_grav": np.array([0.000, -12.400]),
-    "beta": 1.28,
-}
-ROUNDING = 0.0005  # half a unit in the third decimal
-ROUNDING_BETA = 0.005  # beta is printed with two decimals
 
 
 def sweep(robot: Robot | None = None, num: int = SWEEP_POINTS) -> VelocitySweep:
     """The velocity sweep of Figure 2 (w from 0 to 4 rad/s, ``num`` points)."""
     robot = chiacchio3() if robot is None else robot
-    return velocity_sweep(robot, Q_CASE_A, QD_DIRECTION, np.linspace(0.0, OMEGA_MAX, num))
-
-
-def figure1(robot: Robot, result: CapabilityAnalysis, *, scale: float = 0.02):
-    """Figure 1: the arm, its polytope and ellipsoids drawn at the end-effector.
-
-    Accelerations are drawn at ``x + scale * a`` (``scale`` metres per m/s^2);
-    the top and right axes read in m/s^2 relative to the end-effector.
-    Returns the figure.
-    """
-    import matplotlib.pyplot as plt
-
-    from ..plotting import plot_arm, plot_ellipsoid, plot_point, plot_polytope
-
-    x = result.terms.x
-    fig, ax = plt.subplots(figsize=(6.4, 6.0))
-    ax.set_aspect("equal")
-    plot_polytope(result.polytope, ax, origin=x, scale=scale, label="polytope (gravity + velocity)")
-    # Gravity-only ellipsoid first, the fully corrected one as a white cut-out on top, so the
-    # dark crescent that stays visible is the displacement due to velocity.
-    plot_ellipsoid(
-        result.ellipsoid_gravity_only,
-        ax,
-        origin=x,
-        scale=scale,
-        facecolor="0.45",
-        edgecolor="0.2",
-        label="ellipsoid, gravity only",
-    )
-    plot_ellipsoid(
-        result.ellipsoid,
-        ax,
-        origin=x,
-        scale=scale,
-        facecolor="white",
-        edgecolor="0.2",
-        label="ellipsoid, gravity + velocity",
-        zorder=3,
-    )
-    plot_arm(robot.link_points(Q_CASE_A)[:, :2], ax, color="k", zorder=8)
-    plot_point(x, ax, facecolor="k", label="end-effector", zorder=9)
-    plot_point(
-        x + scale * result.polytope.centroid, ax, facecolor="white", label="polytope centroid"
-    )
-    plot_point(
-        x + scale * result.ellipsoid_gravity_only.center,
-        ax,
-        facecolor="0.55",
-        label="gravity-only ellipsoid centre",
-    )
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    sec_x = ax.secondary_xaxis(
-        "top", functions=(lambda v: (v - x[0]) / scale, lambda a: x[0] + a * scale)
-    )
-    sec_y = ax.secondary_yaxis(
-        "right", functions=(lambda v: (v - x[1]) / scale, lambda a: x[1] + a * scale)
-    )
-    sec_x.set_xlabel(r"$\ddot x_1$ relative to the end-effector (m/s$^2$)")
-    sec_y.set_ylabel(r"$\ddot x_2$ (m/s$^2$)")
-    qd = result.terms.qd
-    ax.set_title(
-        r"$q = [\pi/2, -\pi/2, -\pi/2]$, $\dot q = $" + f"[{qd[0]:g}, {qd[1]:g}, {qd[2]:g}]",
-        fontsize=10,
-        pad=36,
-    )
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=7, frameon=False)
-    ax.margins(0.05)
-    return fig
-
-
-def figure2(data: VelocitySweep, *, mark_speed: float | None = None):
-    """Figure 2: r*, |x_vel| and |x_grav| against |qd|.  Returns the figure."""
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    ax.plot(data.speed, data.radius, color="0.55", linewidth=2.0, label=r"$r^*$")
-    ax.plot(
-        data.speed,
-        np.linalg.norm(data.x_grav, axis=1),
-        color="0.7",
-        linewidth=1.0,
-        label=r"$\|\ddot x_{grav}\|$",
-    )
-    ax.plot(
-        data.speed,
-        np.linalg.norm(data.x_vel, axis=1),
-        color="k",
-        linewidth=2.5,
-        label=r"$\|\ddot x_{vel}\|$",
-    )
-    if mark_speed is not None:
-        ax.annotate(
-            "",
-            xy=(mark_speed, 0),
-            xytext=(mark_speed, -8),
-            arrowprops={"arrowstyle": "->", "color": "k"},
-            annotation_clip=False,
-        )
-        ax.text(mark_speed, -9, r"$\omega = 1$", ha="center", va="top", fontsize=8)
-    ax.set_xlim(0, data.speed[-1])
-    ax.set_ylim(0, None)
-    ax.set_xlabel(r"$\|\dot q\|$ (rad/s)")
-    ax.set_ylabel(r"acceleration (m/s$^2$)")
-    ax.legend(loc="upper left", fontsize=8)
-    return fig
+    omega = np.linspace(0.0, CASE_A_OMEGA_MAX, num)
+    return velocity_sweep(robot, CASE_A_Q, CASE_A_QD_DIRECTION, omega)
 
 
 def _vec(a) -> str:
@@ -176,7 +57,7 @@ def _vec(a) -> str:
 def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Check]:
     t = r981.terms
     robot_gravity = 9.81
-    tol = ROUNDING + 1e-9
+    tol = PRINTED_ROUNDING + 1e-9
     checks = []
 
     def close(label, paper, ours, note="", tolerance=tol, tol_text=None):
@@ -186,18 +67,18 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
                 claim=label,
                 paper=_vec(paper),
                 ours=_vec(ours),
-                tolerance=tol_text or f"{ROUNDING:g} (printed rounding)",
+                tolerance=tol_text or f"{PRINTED_ROUNDING:g} (printed rounding)",
                 passed=ok,
                 note=note,
             )
         )
 
-    close("M", PAPER["M"], t.M)
-    close("C", PAPER["C"], t.C)
-    g_from_G = PAPER["G"][:2].mean() / (t.G[0] / robot_gravity)
+    close("M", CASE_A_PRINTED["M"], t.M)
+    close("C", CASE_A_PRINTED["C"], t.C)
+    g_from_G = CASE_A_PRINTED["G"][:2].mean() / (t.G[0] / robot_gravity)
     close(
         "G",
-        PAPER["G"],
+        CASE_A_PRINTED["G"],
         t.G,
         note=(
             "With link 1 vertical G1 = G2 exactly (= 1.28 g N m here), so the printed pair "
@@ -206,11 +87,11 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
             f"{_vec(r982.terms.G)}."
         ),
     )
-    close("J", PAPER["J"], t.J)
+    close("J", CASE_A_PRINTED["J"], t.J)
     jqd = t.J @ t.qd
     close(
         "vector printed as 'J qd' vs our J_dot qd",
-        PAPER["Jqd_label"],
+        CASE_A_PRINTED["Jqd_label"],
         t.jdot_qdot,
         note=(
             f"The paper labels this vector J qd, but J qd = {_vec(jqd)} m/s; the printed "
@@ -218,12 +99,12 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
             "printed x_vel.  The label is a typo."
         ),
     )
-    close("x_vel", PAPER["x_vel"], r981.x_vel)
-    implied_g = 9.81 * PAPER["x_grav"][1] / r981.x_grav[1]
-    from_paper_G = -(t.J @ np.linalg.solve(t.M, PAPER["G"]))
+    close("x_vel", CASE_A_PRINTED["x_vel"], r981.x_vel)
+    implied_g = 9.81 * CASE_A_PRINTED["x_grav"][1] / r981.x_grav[1]
+    from_paper_G = -(t.J @ np.linalg.solve(t.M, CASE_A_PRINTED["G"]))
     close(
         "x_grav",
-        PAPER["x_grav"],
+        CASE_A_PRINTED["x_grav"],
         r981.x_grav,
         note=(
             f"The printed -12.400 implies g = {implied_g:.4f} m/s^2, consistent neither with 9.81 "
@@ -237,7 +118,7 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
 
 
 def _radius_at(robot: Robot, omega: float) -> tuple[float, float]:
-    res = analyze(robot, Q_CASE_A, omega * QD_DIRECTION)
+    res = analyze(robot, CASE_A_Q, omega * CASE_A_QD_DIRECTION)
     return res.radius, res.margin
 
 
@@ -251,11 +132,11 @@ def _refine_peak(robot: Robot, data: VelocitySweep, peak: int) -> tuple[float, f
         lambda w: -_radius_at(robot, w)[0], bounds=(lo, hi), method="bounded",
         options={"xatol": 1e-10},
     )  # fmt: skip
-    speed = float(best.x * np.linalg.norm(QD_DIRECTION))
+    speed = float(best.x * np.linalg.norm(CASE_A_QD_DIRECTION))
     return speed, float(-best.fun)
 
 
-def _refine_exit(robot: Robot, data: VelocitySweep) -> float | None:
+def refine_exit(robot: Robot, data: VelocitySweep) -> float | None:
     """The first |qd| at which zero acceleration leaves the polytope (Brent root of the margin)."""
     from scipy.optimize import brentq
 
@@ -264,7 +145,7 @@ def _refine_exit(robot: Robot, data: VelocitySweep) -> float | None:
         return None
     i = int(outside[0])
     w = brentq(lambda w: _radius_at(robot, w)[1], data.omega[i - 1], data.omega[i], xtol=1e-12)
-    return float(w * np.linalg.norm(QD_DIRECTION))
+    return float(w * np.linalg.norm(CASE_A_QD_DIRECTION))
 
 
 def _claim_checks(
@@ -290,10 +171,10 @@ def _claim_checks(
     checks.append(
         Check(
             "empirical beta of Eq. (19)",
-            f"{PAPER['beta']:.2f}",
+            f"{PAPER_BETA:.2f}",
             f"{beta:.4f}",
-            f"{ROUNDING_BETA:g} (printed rounding)",
-            bool(abs(beta - PAPER["beta"]) <= ROUNDING_BETA),
+            f"{PAPER_BETA_ROUNDING:g} (printed rounding)",
+            bool(abs(beta - PAPER_BETA) <= PAPER_BETA_ROUNDING),
         )
     )
     spread = float(ratios.max() - ratios.min())
@@ -321,7 +202,7 @@ def _claim_checks(
             bool(abs(peak_speed - 3.0) <= 0.5 and rising and falling),
         )
     )
-    exit_speed = _refine_exit(robot, data)
+    exit_speed = refine_exit(robot, data)
     checks.append(
         Check(
             "the polytope finally stops enclosing the end-effector",
@@ -348,12 +229,12 @@ def run(out_dir: Path) -> StudyResult:
     """Reproduce case study A into ``out_dir``; returns the report section and checks."""
     out_dir = Path(out_dir)
     robot = chiacchio3()
-    r981 = analyze(robot, Q_CASE_A, QD_DIRECTION)
-    r982 = analyze(chiacchio3(gravity=9.82), Q_CASE_A, QD_DIRECTION)
+    r981 = analyze(robot, CASE_A_Q, CASE_A_QD_DIRECTION)
+    r982 = analyze(chiacchio3(gravity=9.82), CASE_A_Q, CASE_A_QD_DIRECTION)
     data = sweep(robot)
     files: list[Path] = []
 
-    files += save_figure(figure1(robot, r981), out_dir / "figure1")
+    files += save_figure(figure1(r981, robot.link_points(CASE_A_Q)[:, :2]), out_dir / "figure1")
     P = r981.polytope
     write_csv(
         out_dir / "figure1_polytope.csv",
@@ -385,8 +266,8 @@ def run(out_dir: Path) -> StudyResult:
     claim_checks, facts = _claim_checks(robot, data, r981)
     checks = value_checks + claim_checks
     summary = {
-        "q": Q_CASE_A,
-        "qd": QD_DIRECTION,
+        "q": CASE_A_Q,
+        "qd": CASE_A_QD_DIRECTION,
         "gravity": robot.gravity,
         "at_w1": r981.to_dict(),
         "sweep": facts,

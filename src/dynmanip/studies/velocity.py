@@ -12,42 +12,35 @@ the paper's arm:
    qd ~ [1, 1, 1], and the velocity-bias set beside the polytope;
 2. a priori meets a posteriori: along case A's sweep qd = w [1, 1, 1],
    w in [0, 4], the velocity-robust radius r*(q, |qd|) against the actual r*;
-3. the same along case C's lift trajectory, when the case-C study provides it
-   (see :func:`case_c_states` for the contract).
+3. the same along case C's lift trajectory (:func:`dynmanip.studies.case_c.shipped_lift`).
 """
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..capability import empirical_beta
+from ..plotting import (
+    bias_set_study_figure,
+    robust_radius_along_figure,
+    robust_radius_sweep_figure,
+)
 from ..report import Check, StudyResult, checks_table, save_figure, write_csv, write_json
 from ..robot import chiacchio3
+from ..states import States
 from ..velocity_map import (
     RobustnessAlongStates,
-    plot_robust_radius,
-    plot_velocity_bias_set,
-    plot_velocity_manipulability,
     robust_polygon,
     robustness_along,
     velocity_analysis,
     x_vel_from_hessians,
 )
+from .paper import CASE_A_Q, CASE_A_QD_DIRECTION, PAPER_BETA
 
-__all__ = ["run", "case_c_states", "TrajectoryStates", "CASE_A_Q", "PAPER_BETA", "SEED"]
-
-CASE_A_Q = np.array([np.pi / 2, -np.pi / 2, -np.pi / 2])
-"""Case A's configuration (the paper's Fig. 1)."""
-
-PAPER_BETA = 1.28
-"""The paper's empirical constant of Eq. (19) along qd ~ [1, 1, 1] (Section III-A)."""
+__all__ = ["SEED", "run"]
 
 SEED = 20240601
 """Seed of the random unit velocities that check beta."""
@@ -55,119 +48,15 @@ SEED = 20240601
 SAMPLES = 100_000
 FRACTION = 0.5
 CASE_C_MAX_STATES = 2000
-CASE_C_MODULE = "dynmanip.studies.case_c"
 
 
-@dataclass(frozen=True)
-class TrajectoryStates:
-    """A sequence of states (Q, QD) of a robot, e.g. case C's lift.
-
-    Attributes
-    ----------
-    robot : Robot
-    q, qd : (T, n) ndarray
-        Joint positions and velocities.
-    t : (T,) ndarray
-        Times in s (or the state index when the source gives none).
-    source : str
-        Where the states came from, for the report.
-    """
-
-    robot: object
-    q: NDArray[np.float64]
-    qd: NDArray[np.float64]
-    t: NDArray[np.float64]
-    source: str
-
-
-def case_c_states() -> tuple[TrajectoryStates | None, str]:
-    """Case C's lift trajectory through a small hook, or ``None`` and the reason.
-
-    The contract with the case-C study (module ``dynmanip.studies.case_c``):
-    a function ``simulate_shipped_policy()`` returning an object with arrays
-    ``.q`` and ``.qd`` of shape (T, n), optionally ``.t`` (T,), and the robot
-    either as ``.robot`` or from a module function ``case_c_robot()``
-    (fallback: ``chiacchio3(payload=6.5)``, the paper's set-up, noted in the
-    source string).  A module that is missing, has no such function, or whose
-    shipped policy file is not there yet (``FileNotFoundError``) makes this
-    return ``None``; any other error propagates.
-    """
-    if importlib.util.find_spec(CASE_C_MODULE) is None:
-        return None, f"module {CASE_C_MODULE} is not available in this build"
-    module = importlib.import_module(CASE_C_MODULE)
-    simulate = getattr(module, "simulate_shipped_policy", None)
-    if simulate is None:
-        return None, f"{CASE_C_MODULE} provides no simulate_shipped_policy()"
-    try:
-        traj = simulate()
-    except FileNotFoundError as exc:
-        return None, f"case C's shipped policy is not available: {exc}"
-    robot = getattr(traj, "robot", None)
-    source = f"{CASE_C_MODULE}.simulate_shipped_policy()"
-    if robot is None and hasattr(module, "case_c_robot"):
-        robot = module.case_c_robot()
-    if robot is None:
-        robot = chiacchio3(payload=6.5)
-        source += " with chiacchio3(payload=6.5) assumed (no robot given)"
-    Q = np.asarray(traj.q, dtype=float)
-    QD = np.asarray(traj.qd, dtype=float)
-    t = getattr(traj, "t", None)
-    t = np.arange(len(Q), dtype=float) if t is None else np.asarray(t, dtype=float)
-    return TrajectoryStates(robot, Q, QD, t, source), ""
-
-
-# ------------------------------------------------------------------------ figures
 def _figure_bias_set(robot, va, out: Path, files: list, speed_a: float) -> None:
-    import matplotlib.pyplot as plt
-
-    from ..plotting import plot_point, plot_vector
-
-    rob, b = va.robustness, va.map.beta
-    fig = plt.figure(figsize=(17, 6))
-    grid = fig.add_gridspec(1, 3, width_ratios=[1.1, 1.0, 0.9], wspace=0.28)
-
-    # (a) the paper's Fig. 1 view: arm, polytope at rest, centre positions at |qd| <= |[1,1,1]|
-    ax = fig.add_subplot(grid[0])
-    ax.set_aspect("equal")
-    scale = 0.01
-    pts = robot.link_points(va.q)[:, :2]
-    plot_velocity_manipulability(
-        va, speed_a, ax, arm_points=pts, scale=scale, qd=np.ones(3), num=360
+    arm = robot.link_points(va.q)[:, :2]
+    files += save_figure(
+        bias_set_study_figure(va, arm, speed_a, PAPER_BETA), out / "velocity_bias_set"
     )
-    ax.set_title(f"(a) at the end-effector, |qd| <= {speed_a:.3g} rad/s (= |[1, 1, 1]|)")
-    ax.set_xlabel("x (m); accelerations drawn at 0.01 m per m/s$^2$")
-    ax.set_ylabel("y (m)")
-
-    # (b) acceleration coordinates at the safe speed
-    ax = fig.add_subplot(grid[1])
-    ax.set_aspect("equal")
-    vs = rob.safe_speed
-    plot_velocity_manipulability(va, vs, ax, num=360)
-    ax.set_title(f"(b) at the safe speed |qd| <= {vs:.3g} rad/s: r* = {rob.radius(vs):.3g} m/s$^2$")
-    ax.set_xlabel("x acceleration (m/s$^2$)")
-    ax.set_ylabel("y acceleration (m/s$^2$)")
-
-    # (c) the unit-speed velocity-bias set: the "velocity manipulability" shape
-    ax = fig.add_subplot(grid[2])
-    ax.set_aspect("equal")
+    rob = va.robustness
     S1 = va.bias_set(1.0)
-    plot_velocity_bias_set(S1, ax, label="{x_vel(qd) : |qd| <= 1}")
-    t = np.linspace(0, 2 * np.pi, 361)
-    circle = np.column_stack([np.cos(t), np.sin(t)])
-    ax.plot(*(b.beta * circle).T, ":", color="k", lw=1, label="|x_vel| = tight beta")
-    ax.plot(*(PAPER_BETA * circle).T, "--", color="0.5", lw=0.8, label="|x_vel| = 1.28 (paper)")
-    x111 = x_vel_from_hessians(va.H, np.ones(3) / np.sqrt(3))
-    plot_vector(np.zeros(2), b.beta * b.direction, ax, color="k")
-    plot_point(b.beta * b.direction, ax, facecolor="white", label="max |x_vel| (tight beta)")
-    plot_point(x111, ax, facecolor="tab:blue", edgecolor="tab:blue", size=5, label="qd ~ [1,1,1]")
-    plot_point(np.zeros(2), ax, size=5)
-    ax.set_title(f"(c) velocity-bias set at unit speed; beta = {b.beta:.4f}")
-    ax.set_xlabel("x acceleration (m/s$^2$ per (rad/s)$^2$)")
-    ax.set_ylabel("y acceleration (m/s$^2$ per (rad/s)$^2$)")
-    for a in fig.axes:
-        a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, fontsize=8)
-    files += save_figure(fig, out / "velocity_bias_set")
-
     P0 = va.polytope
     files.append(
         write_csv(
@@ -188,8 +77,8 @@ def _figure_bias_set(robot, va, out: Path, files: list, speed_a: float) -> None:
                 {
                     "stationary": P0.vertices,
                     "robust_at_qd111": robust_polygon(rob, speed_a),
-                    "robust_at_safe_speed": robust_polygon(rob, vs),
-                    "qd111": P0.vertices + x_vel_from_hessians(va.H, np.ones(3)),
+                    "robust_at_safe_speed": robust_polygon(rob, rob.safe_speed),
+                    "qd111": P0.vertices + x_vel_from_hessians(va.H, CASE_A_QD_DIRECTION),
                 }
             ),
         )
@@ -209,20 +98,9 @@ def _polygon_columns(polys: dict) -> dict:
 
 
 def _figure_sweep(va, sweep: RobustnessAlongStates, out: Path, files: list) -> None:
-    import matplotlib.pyplot as plt
-
     rob = va.robustness
-    fig, ax = plt.subplots(figsize=(8, 5))
-    vmax = max(float(sweep.speed.max()), 1.1 * rob.zero_speed)
-    plot_robust_radius(rob, ax, max_speed=vmax, label="a priori: robust r*(q, v), any |qd| <= v")
-    v = np.linspace(0, vmax, 400)
-    ax.plot(v, rob.radius_at_speed(v), "k--", lw=0.8, label="a priori: any |qd| = v")
-    actual = "a posteriori: actual r* along qd = w [1, 1, 1]"
-    ax.plot(sweep.speed, sweep.actual_radius, "o", ms=3.5, color="tab:blue", label=actual)
-    ax.set_title("Case A's configuration: robust radius vs the actual r* along the sweep")
-    ax.set_ylim(0.0, 1.08 * max(float(sweep.actual_radius.max()), rob.stationary_radius))
-    ax.legend(loc="lower left", fontsize=8)
-    files += save_figure(fig, out / "robust_radius_case_a")
+    v = np.linspace(0, max(float(sweep.speed.max()), 1.1 * rob.zero_speed), 400)
+    files += save_figure(robust_radius_sweep_figure(va, sweep, v), out / "robust_radius_case_a")
     columns = {"omega": sweep.speed / math.sqrt(3), **sweep.columns()}
     files.append(write_csv(out / "robust_radius_case_a.csv", columns))
     files.append(
@@ -233,29 +111,9 @@ def _figure_sweep(va, sweep: RobustnessAlongStates, out: Path, files: list) -> N
     )
 
 
-def _figure_case_c(states: TrajectoryStates, res: RobustnessAlongStates, out: Path, files: list):
-    import matplotlib.pyplot as plt
-
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
-    t = states.t
-    ax1.plot(t, res.actual_radius, color="tab:blue", lw=1.6, label="a posteriori: actual r*")
-    ax1.plot(t, res.robust_radius, color="k", lw=1.2, label="a priori: r*(q, |qd|), any |qd| <= v")
-    ax1.plot(t, res.robust_radius_at_speed, color="k", lw=0.8, ls="--", label="a priori: |qd| = v")
-    ax1.plot(t, res.stationary_radius, color="0.6", lw=0.8, label="at rest r*(q, 0)")
-    ax1.set_ylabel("acceleration radius (m/s$^2$)")
-    ax1.set_title("Case C's lift: the robust bound at the current speed vs the actual r*")
-    ax1.legend(fontsize=8)
-    ax2.plot(t, res.speed, color="tab:blue", lw=1.4, label="|qd|")
-    safe = np.where(np.isfinite(res.safe_speed), res.safe_speed, np.nan)
-    zero = np.where(np.isfinite(res.zero_speed), res.zero_speed, np.nan)
-    ax2.plot(t, safe, color="tab:green", lw=1, label=f"safe speed ({res.fraction:g} r*)")
-    ax2.plot(t, zero, color="tab:red", lw=1, label="zero speed")
-    ax2.set_xlabel("t (s)")
-    ax2.set_ylabel("joint speed (rad/s)")
-    ax2.set_ylim(bottom=0.0)
-    ax2.legend(fontsize=8)
-    files += save_figure(fig, out / "robust_radius_case_c")
-    files.append(write_csv(out / "robust_radius_case_c.csv", {"t": t, **res.columns()}))
+def _figure_case_c(states: States, res: RobustnessAlongStates, out: Path, files: list):
+    files += save_figure(robust_radius_along_figure(states.t, res), out / "robust_radius_case_c")
+    files.append(write_csv(out / "robust_radius_case_c.csv", {"t": states.t, **res.columns()}))
 
 
 # --------------------------------------------------------------------------- run
@@ -272,13 +130,7 @@ def run(out_dir: Path) -> StudyResult:
     omega = np.linspace(0.0, 4.0, 81)
     QD = omega[:, None] * np.ones(3)
     sweep = robustness_along(robot, np.tile(CASE_A_Q, (len(omega), 1)), QD, fraction=FRACTION)
-    x_vel_direct = np.array(
-        [
-            -np.linalg.solve(va.M, va.J.T).T @ robot.coriolis(CASE_A_Q, qd)
-            + robot.jdot_qdot(CASE_A_Q, qd)
-            for qd in QD
-        ]
-    )
+    x_vel_direct = robot.batch_terms(np.tile(CASE_A_Q, (len(omega), 1)), QD).x_vel  # Eq. (6)
     beta_sweep = empirical_beta(x_vel_direct, QD)
     quad_error = float(np.abs(x_vel_from_hessians(va.H, QD) - x_vel_direct).max())
     rng = np.random.default_rng(SEED)
@@ -290,31 +142,24 @@ def run(out_dir: Path) -> StudyResult:
     _figure_bias_set(robot, va, out, files, speed_a)
     _figure_sweep(va, sweep, out, files)
 
-    # case C through the hook
-    states, reason = case_c_states()
-    case_c: dict = {"available": states is not None}
-    res_c = None
-    if states is not None:
-        stride = max(1, math.ceil(len(states.q) / CASE_C_MAX_STATES))
-        pick = slice(None, None, stride)
-        sub = TrajectoryStates(
-            states.robot, states.q[pick], states.qd[pick], states.t[pick], states.source
-        )
-        res_c = robustness_along(sub.robot, sub.q, sub.qd, fraction=FRACTION)
-        _figure_case_c(sub, res_c, out, files)
-        above = res_c.speed > res_c.safe_speed
-        case_c.update(
-            source=states.source,
-            states=len(sub.q),
-            stride=stride,
-            violations=res_c.violations(),
-            min_margin=float(res_c.margin.min()),
-            max_speed=float(res_c.speed.max()),
-            fraction_of_time_above_safe_speed=float(above.mean()),
-            fraction_of_time_above_zero_speed=float((res_c.speed > res_c.zero_speed).mean()),
-        )
-    else:
-        case_c["reason"] = reason
+    # case C's lift: the shipped policy, simulated
+    from .case_c import shipped_lift
+
+    lift_robot, lift = shipped_lift()
+    states = lift.at_most(CASE_C_MAX_STATES)
+    res_c = robustness_along(lift_robot, states.q, states.qd, fraction=FRACTION)
+    _figure_case_c(states, res_c, out, files)
+    case_c = {
+        "available": True,
+        "source": "the shipped policy's lift (dynmanip.studies.case_c.shipped_lift)",
+        "states": len(states),
+        "stride": int(np.ceil(len(lift) / CASE_C_MAX_STATES)),
+        "violations": res_c.violations(),
+        "min_margin": float(res_c.margin.min()),
+        "max_speed": float(res_c.speed.max()),
+        "fraction_of_time_above_safe_speed": float((res_c.speed > res_c.safe_speed).mean()),
+        "fraction_of_time_above_zero_speed": float((res_c.speed > res_c.zero_speed).mean()),
+    }
 
     checks = [
         Check(
@@ -358,18 +203,16 @@ def run(out_dir: Path) -> StudyResult:
             sweep.violations() == 0,
         ),
     ]
-    if res_c is not None:
-        checks.append(
-            Check(
-                "actual r* never below the robust bound along case C's lift (new)",
-                "-",
-                f"{res_c.violations()} violations over {len(res_c.speed)} states",
-                "0 violations",
-                res_c.violations() == 0,
-            )
+    checks.append(
+        Check(
+            "actual r* never below the robust bound along case C's lift (new)",
+            "-",
+            f"{res_c.violations()} violations over {len(res_c.speed)} states",
+            "0 violations",
+            res_c.violations() == 0,
         )
+    )
 
-    # Refining the zero crossing re-runs case A's sweep: do it once for summary and report.
     # Refining the zero crossing re-runs case A's sweep: do it once for summary and report.
     zero_actual = _first_zero(sweep.speed, sweep.actual_radius)
     summary = {
@@ -415,11 +258,11 @@ def run(out_dir: Path) -> StudyResult:
 
 def _first_zero(speed, radius) -> float | None:
     """Where the actual r* first reaches 0 along case A's sweep, refined as in case A."""
-    from .case_a import _refine_exit, sweep
+    from .case_a import refine_exit, sweep
 
     if not np.any(np.asarray(radius) <= 0.0):
         return None
-    return _refine_exit(chiacchio3(), sweep())
+    return refine_exit(chiacchio3(), sweep())
 
 
 def _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual) -> str:
@@ -495,24 +338,16 @@ def _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual) -> str:
         f"the bound ({sweep.violations()} violations in {len(sweep.speed)} states).*",
         "",
     ]
-    if case_c["available"]:
-        lines += [
-            f"Along case C's lift ({case_c['states']} states from {case_c['source']}) the "
-            f"bound also holds ({case_c['violations']} violations); the arm moves faster than "
-            f"the safe speed during {case_c['fraction_of_time_above_safe_speed']:.0%} of the "
-            "states and faster than the zero speed -- where no velocity-independent guarantee "
-            f"is left -- during {case_c['fraction_of_time_above_zero_speed']:.0%}.",
-            "",
-            "![case C](robust_radius_case_c.png)",
-            "",
-        ]
-    else:
-        lines += [
-            f"Case C's lift trajectory is not included in this build: {case_c['reason']}.  "
-            "The study picks it up automatically once `dynmanip.studies.case_c` provides "
-            "`simulate_shipped_policy()` (see `dynmanip.studies.velocity.case_c_states`).",
-            "",
-        ]
+    lines += [
+        f"Along case C's lift ({case_c['states']} states from {case_c['source']}) the "
+        f"bound also holds ({case_c['violations']} violations); the arm moves faster than "
+        f"the safe speed during {case_c['fraction_of_time_above_safe_speed']:.0%} of the "
+        "states and faster than the zero speed -- where no velocity-independent guarantee "
+        f"is left -- during {case_c['fraction_of_time_above_zero_speed']:.0%}.",
+        "",
+        "![case C](robust_radius_case_c.png)",
+        "",
+    ]
     lines += [checks_table(checks), ""]
     return "\n".join(lines)
 

@@ -1,0 +1,153 @@
+"""The capability kernel: from the dynamics terms of N states to every measure.
+
+One function, :func:`evaluate`, for a stack of states; :func:`~dynmanip.analyze`
+runs it on a stack of one and :func:`~dynmanip.analyze_batch` on chunks of
+thousands.  The steps, each a call into the module that owns the formula:
+
+1. :func:`dynmanip.dynamics.check_terms` and
+   :func:`dynmanip._validation.check_mass_matrix` -- finite terms of
+   matching shapes, symmetric positive definite M;
+2. :func:`dynmanip.dynamics.acceleration_map` -- one batched solve for
+   ``J M^-1``; then ``x_vel`` (Eq. 6) and ``x_grav`` (Eq. 7);
+3. :func:`dynmanip.capability.polytope_generators` -- ``J M^-1 L`` and the
+   centre of the polytope (Eq. 12);
+4. one batched SVD of ``J M^-1 L`` -- the rank of every polytope and the
+   weighted dynamic manipulability ellipsoids (Eqs. 13-17), through
+   :func:`dynmanip.ellipsoid.principal_axes`;
+5. :func:`dynmanip.zonotope.zonotope_batch` -- the facets (and, on request,
+   the vertices);
+6. :func:`dynmanip.capability.margin_batch` and
+   :func:`dynmanip.capability.directional_batch` -- r*, the signed margin and
+   the directional capability.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import _linalg
+from .._validation import StateError, check_mass_matrix
+from ..capability import directional_batch, margin_batch, polytope_generators
+from ..dynamics import (
+    BatchTerms,
+    acceleration_map,
+    check_term_shapes,
+    check_terms,
+    gravity_bias_from_map,
+    velocity_bias_from_map,
+)
+from ..ellipsoid import principal_axes
+from ..zonotope import ZonotopeBatch, zonotope_batch
+
+__all__ = ["Evaluation", "evaluate"]
+
+
+class Evaluation(NamedTuple):
+    """Every measure of the capability analysis at N states (arrays, one row per state).
+
+    Attributes
+    ----------
+    x_vel, x_grav, x_bias : (N, m) ndarray
+    polytopes : ZonotopeBatch
+        The acceleration polytopes (centre ``x_bias + J M^-1 (tau_min + tau_max) / 2``).
+    ellipsoid_axes : (N, m, m) ndarray
+    ellipsoid_radii : (N, m) ndarray
+        The weighted dynamic manipulability ellipsoids (centred on the polytope centre).
+    margin : (N,) ndarray
+        Signed margin of zero acceleration.
+    directional : (N,) ndarray or None
+        Largest acceleration along the direction; NaN where the line misses.
+    """
+
+    x_vel: NDArray[np.float64]
+    x_grav: NDArray[np.float64]
+    x_bias: NDArray[np.float64]
+    polytopes: ZonotopeBatch
+    ellipsoid_axes: NDArray[np.float64]
+    ellipsoid_radii: NDArray[np.float64]
+    margin: NDArray[np.float64]
+    directional: NDArray[np.float64] | None
+
+
+def evaluate(
+    terms: BatchTerms,
+    tau_min: NDArray[np.float64],
+    tau_max: NDArray[np.float64],
+    direction: NDArray[np.float64] | None = None,
+    *,
+    vertices: bool = False,
+) -> Evaluation:
+    """The capability analysis of a stack of states from their dynamics terms.
+
+    Parameters
+    ----------
+    terms : BatchTerms
+        N states; checked here.
+    tau_min, tau_max : (n,) ndarray
+        Validated torque limits.
+    direction : (m,) ndarray, optional
+        Validated unit direction for the directional capability.
+    vertices : bool
+        Also enumerate the polytopes' vertices (and facet polygons in 3-D).
+
+    Returns
+    -------
+    Evaluation
+
+    Raises
+    ------
+    StateError
+        Naming the first state (of several) with non-finite terms or a mass
+        matrix that is not symmetric positive definite.
+    """
+    check_term_shapes(terms)
+    try:
+        check_mass_matrix(terms.M)
+    except ValueError:
+        check_terms(terms)  # a non-finite M is named as such
+        raise
+    # Non-finite or huge terms are diagnosed below, not warned about on the way.
+    with np.errstate(invalid="ignore", over="ignore"):
+        JMinv = acceleration_map(terms.J, terms.M)
+        x_vel = velocity_bias_from_map(JMinv, terms.C, terms.jdot_qdot)
+        x_grav = gravity_bias_from_map(JMinv, terms.G)
+        x_bias = x_vel + x_grav
+        gens, center = polytope_generators(JMinv, tau_min, tau_max, x_bias)
+        total = np.add.reduce(gens, axis=None) + np.add.reduce(center, axis=None)
+    # Non-finite terms make these non-finite: one test here, the diagnosis only on failure
+    # (a sum that overflows from finite values is then found finite, and passes).
+    if not np.isfinite(total) and not (np.isfinite(gens).all() and np.isfinite(center).all()):
+        check_terms(terms)
+        bad = ~np.isfinite(gens).all(axis=(1, 2)) | ~np.isfinite(center).all(axis=1)
+        raise StateError(
+            "the acceleration polytope overflows (torque limits or biases too large for "
+            "floating point)",
+            state=int(np.flatnonzero(bad)[0]),
+            states=len(gens),
+        )
+    N, m, n = gens.shape
+    if N:
+        U, s = _linalg.svd(gens)[:2]
+    else:
+        U, s = np.zeros((0, m, m)), np.zeros((0, min(m, n)))
+    axes, radii = principal_axes(U, s)
+    polytopes = zonotope_batch(gens, center, vertices=vertices, svd=(U, s))
+    margin = margin_batch(polytopes)
+    directional = None
+    if direction is not None:
+        directional = directional_batch(
+            polytopes.normals, polytopes.offsets, polytopes.tolerance, direction
+        )
+    return Evaluation(
+        x_vel=x_vel,
+        x_grav=x_grav,
+        x_bias=x_bias,
+        polytopes=polytopes,
+        ellipsoid_axes=axes,
+        ellipsoid_radii=radii,
+        margin=margin,
+        directional=directional,
+    )

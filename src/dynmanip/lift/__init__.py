@@ -1,0 +1,57 @@
+"""Case study C's lift: a switching-PD policy, the task, and the search that learns it.
+
+* :class:`SwitchingPDPolicy` -- two sets of joint PD controllers and a switch
+  time (the policy of the paper's reference [12]), with its JSON file format;
+* :class:`LiftTask`, :func:`lift_success`, :func:`lift_cost`, :func:`rollout` --
+  raise a planar arm with a payload from hanging to upright and hold it;
+* :func:`policy_search` -- direct policy search (CMA-ES or the random search
+  of [12]) through a payload curriculum, over the normalized parameters of
+  :class:`PolicyEncoding`; :class:`CMAES` is the optimizer.
+
+The simulation itself is :func:`dynmanip.simulation.simulate` (any robot, any
+policy); the reproduction of the paper's Figures 5 and 6 is
+:mod:`dynmanip.studies.case_c`.
+"""
+
+from ..robot import wrap_angle
+from ._cmaes import CMAES
+from ._control import POLICY_FORMAT, SwitchingPDPolicy
+from ._encoding import GAIN_LOG_MIN, KD_LOG_MAX, KP_LOG_MAX, PolicyEncoding
+from ._search import BOUND_PENALTY, METHODS, SearchResult, policy_search
+from ._task import (
+    LiftTask,
+    SuccessReport,
+    holding_gains,
+    initial_policy,
+    lift_cost,
+    lift_success,
+    payload_curriculum,
+    rollout,
+    upright_stiffness,
+    with_payload,
+)
+
+__all__ = [
+    "BOUND_PENALTY",
+    "CMAES",
+    "GAIN_LOG_MIN",
+    "KD_LOG_MAX",
+    "KP_LOG_MAX",
+    "LiftTask",
+    "METHODS",
+    "POLICY_FORMAT",
+    "PolicyEncoding",
+    "SearchResult",
+    "SuccessReport",
+    "SwitchingPDPolicy",
+    "holding_gains",
+    "initial_policy",
+    "lift_cost",
+    "lift_success",
+    "payload_curriculum",
+    "policy_search",
+    "rollout",
+    "upright_stiffness",
+    "with_payload",
+    "wrap_angle",
+]

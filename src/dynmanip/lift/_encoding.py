@@ -1,0 +1,116 @@
+"""The normalized parameter vector of a switching-PD policy, as the search sees it.
+
+Reference postures in rad as they are; gains as ``k = L_j 10^z`` (``L_j``
+the joint's torque half-range, so z = 0 is "full torque at 1 rad error" or
+"at 1 rad/s"), clipped to ``GAIN_LOG_MIN <= z <= KP_LOG_MAX`` (proportional)
+or ``<= KD_LOG_MAX`` (derivative); the second phase's proportional gains are
+kept above :func:`~dynmanip.lift.holding_gains`, without which it cannot hold
+the payload up; the switch time in s, clipped to ``[0, duration]``.  The
+learned policies use raw (not wrapped) position errors, so the reference of
+the base joint also says which way round the arm swings.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validation import check_vector
+from ._control import SwitchingPDPolicy
+from ._task import LiftTask, holding_gains
+
+__all__ = ["GAIN_LOG_MIN", "KD_LOG_MAX", "KP_LOG_MAX", "PolicyEncoding"]
+
+GAIN_LOG_MIN = -1.5
+KP_LOG_MAX = 1.7
+KD_LOG_MAX = 1.0
+"""Gains are searched as ``L_j 10^z`` with ``GAIN_LOG_MIN <= z <= K*_LOG_MAX``.
+
+The derivative gains stop at ``10 L_j`` so that the sampled PD loop stays
+stable at ``dt = 1 ms`` (``K_d dt (M^-1)_jj < 2`` for the 6.5 kg payload);
+stiffer derivative gains would only make the torque chatter between its
+limits at the control rate."""
+
+
+@dataclass(frozen=True)
+class PolicyEncoding:
+    """Maps a normalized search vector ``z`` (length ``6 n + 1``) to a policy.
+
+    See the module docstring for the scaling.
+    """
+
+    tau_limits: NDArray[np.float64]
+    duration: float
+    kp2_min: NDArray[np.float64] | None = None
+
+    @classmethod
+    def for_task(cls, task: LiftTask) -> PolicyEncoding:
+        """The encoding used for ``task``, with :func:`holding_gains` as the floor of ``kp2``."""
+        return cls(
+            np.asarray(task.robot.tau_limits, dtype=float), task.duration, holding_gains(task)
+        )
+
+    @property
+    def n(self) -> int:
+        return int(self.tau_limits.size)
+
+    @property
+    def _kp2_log_min(self) -> NDArray[np.float64]:
+        if self.kp2_min is None:
+            return np.full(self.n, GAIN_LOG_MIN)
+        return np.clip(np.log10(self.kp2_min / self.tau_limits), GAIN_LOG_MIN, KP_LOG_MAX)
+
+    @property
+    def size(self) -> int:
+        return 6 * self.n + 1
+
+    def clip(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
+        n = self.n
+        z = np.array(z, dtype=float)
+        bounds = (
+            (1, GAIN_LOG_MIN, KP_LOG_MAX),
+            (2, GAIN_LOG_MIN, KD_LOG_MAX),
+            (4, self._kp2_log_min, KP_LOG_MAX),
+            (5, GAIN_LOG_MIN, KD_LOG_MAX),
+        )
+        for block, lower, upper in bounds:
+            sl = slice(block * n, (block + 1) * n)
+            z[sl] = np.clip(z[sl], lower, upper)
+        z[-1] = np.clip(z[-1], 0.0, self.duration)
+        return z
+
+    def decode(self, z: ArrayLike) -> SwitchingPDPolicy:
+        z = self.clip(check_vector("z", z, self.size))
+        n, L = self.n, self.tau_limits
+        b = [z[i * n : (i + 1) * n] for i in range(6)]
+        return SwitchingPDPolicy(
+            wrap=False,
+            q_ref1=b[0],
+            kp1=L * 10.0 ** b[1],
+            kd1=L * 10.0 ** b[2],
+            q_ref2=b[3],
+            kp2=L * 10.0 ** b[4],
+            kd2=L * 10.0 ** b[5],
+            t_switch=float(z[-1]),
+        )
+
+    def encode(self, policy: SwitchingPDPolicy) -> NDArray[np.float64]:
+        L = self.tau_limits
+
+        def lg(k):
+            return np.log10(np.maximum(k, 1e-12) / L)
+
+        z = np.concatenate(
+            [
+                policy.q_ref1,
+                lg(policy.kp1),
+                lg(policy.kd1),
+                policy.q_ref2,
+                lg(policy.kp2),
+                lg(policy.kd2),
+                [policy.t_switch],
+            ]
+        )
+        return self.clip(z)

@@ -1,0 +1,273 @@
+"""The weightlifting task of case study C: its robot, success criterion and cost.
+
+The task (:class:`LiftTask`): raise a planar arm with a payload from the
+straight-down, stable equilibrium ``q = [-pi/2, 0, 0]`` to the straight-up,
+unstable equilibrium ``q = [pi/2, 0, 0]`` and hold it there, with a
+:class:`~dynmanip.lift.SwitchingPDPolicy` whose torques saturate at the
+actuator limits.
+
+Success criterion (:func:`lift_success`)
+    During the last ``hold`` seconds of the episode (1 s of a 5 s episode by
+    default) every joint stays within ``angle_tol`` (5 degrees) of upright,
+    angles compared modulo 2 pi, and every joint speed stays below
+    ``speed_tol`` (0.2 rad/s).
+
+Cost (:func:`lift_cost`), lower is better
+    ``mean_t^w d(t) + peak_weight * min_t d(t) + hold_weight * mean_hold log(1 + h(t))``
+    where ``d = (U_up - U(q)) / (U_up - U_down)`` is the potential energy
+    still missing, normalized to [0, 1] (its mean, weighted by t, rewards
+    being up at the end and staying there; its minimum rewards swings that
+    come close), and
+    ``h = |e / angle_tol|^2 + |qd / speed_tol|^2`` over the hold window
+    measures how far the end of the episode is from meeting the criterion
+    (it shapes the final, precise part of the task; ``h <= 1`` everywhere
+    implies success).  A lift held exactly upright costs 0.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._validation import check_number
+from ..robot import PlanarChain, wrap_angle
+from ..simulation import DEFAULT_DT, Trajectory, simulate
+from ._control import SwitchingPDPolicy
+
+__all__ = [
+    "LiftTask",
+    "SuccessReport",
+    "holding_gains",
+    "initial_policy",
+    "lift_cost",
+    "lift_success",
+    "payload_curriculum",
+    "rollout",
+    "upright_stiffness",
+    "with_payload",
+]
+
+
+@dataclass(frozen=True)
+class LiftTask:
+    """The weightlifting task: from hanging straight down to straight up, and hold.
+
+    Attributes
+    ----------
+    robot : Robot
+        A planar chain (its joint 1 is the base joint; ``q = 0`` is horizontal).
+    duration : float
+        Episode length in s.
+    dt : float
+        Integration and control step in s.
+    hold : float
+        Length of the final window in which the criterion must hold, s.
+    angle_tol : float
+        Largest joint-angle error from upright in the hold window, rad.
+    speed_tol : float
+        Largest joint speed in the hold window, rad/s.
+    hold_weight : float
+        Weight of the hold-window term of the cost.
+    peak_weight : float
+        Weight of the smallest potential deficit reached (rewards near-miss swings).
+    """
+
+    robot: object
+    duration: float = 5.0
+    dt: float = DEFAULT_DT
+    hold: float = 1.0
+    angle_tol: float = math.radians(5.0)
+    speed_tol: float = 0.2
+    hold_weight: float = 0.1
+    peak_weight: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.robot, PlanarChain):
+            raise ValueError("the lift task needs a planar chain (e.g. chiacchio3)")
+        for name in ("duration", "dt", "hold", "angle_tol", "speed_tol"):
+            check_number(name, getattr(self, name), positive=True)
+        if self.hold > self.duration:
+            raise ValueError(f"hold ({self.hold} s) must not exceed duration ({self.duration} s)")
+
+    @property
+    def q_start(self) -> NDArray[np.float64]:
+        """Straight down, ``[-pi/2, 0, ..., 0]``."""
+        q = np.zeros(self.robot.n)
+        q[0] = -math.pi / 2
+        return q
+
+    @property
+    def q_goal(self) -> NDArray[np.float64]:
+        """Straight up, ``[pi/2, 0, ..., 0]``."""
+        q = np.zeros(self.robot.n)
+        q[0] = math.pi / 2
+        return q
+
+    def describe(self) -> dict:
+        """The task and its success criterion as JSON-ready values."""
+        return {
+            "robot": self.robot.name,
+            "payload_kg": self.robot.payload,
+            "q_start": self.q_start.tolist(),
+            "q_goal": self.q_goal.tolist(),
+            "duration_s": self.duration,
+            "dt_s": self.dt,
+            "success": (
+                f"during the last {self.hold:g} s every joint within "
+                f"{math.degrees(self.angle_tol):g} deg of q_goal (mod 2 pi) and every joint "
+                f"speed below {self.speed_tol:g} rad/s"
+            ),
+            "hold_s": self.hold,
+            "angle_tol_rad": self.angle_tol,
+            "speed_tol_rad_s": self.speed_tol,
+            "cost": (
+                "mean_t(t d)/mean_t(t) + "
+                f"{self.peak_weight:g} * min_t d + "
+                f"{self.hold_weight:g} * mean_hold log(1 + |e/angle_tol|^2 + |qd/speed_tol|^2), "
+                "d = (U_up - U)/(U_up - U_down)"
+            ),
+        }
+
+
+@dataclass(frozen=True)
+class SuccessReport:
+    """Whether a trajectory meets the task's success criterion.
+
+    Attributes
+    ----------
+    success : bool
+    max_angle_error : float
+        Largest |joint error from upright| in the hold window, rad.
+    max_speed : float
+        Largest |joint speed| in the hold window, rad/s.
+    time_upright : float or None
+        Earliest time from which the criterion holds to the episode end, s
+        (``None`` if it does not hold at the final sample).
+    """
+
+    success: bool
+    max_angle_error: float
+    max_speed: float
+    time_upright: float | None
+
+
+def _errors(traj: Trajectory, task: LiftTask) -> tuple[NDArray, NDArray]:
+    return wrap_angle(traj.q - task.q_goal), traj.qd
+
+
+def lift_success(traj: Trajectory, task: LiftTask) -> SuccessReport:
+    """Check the success criterion on a trajectory (see the module docstring)."""
+    e, qd = _errors(traj, task)
+    window = traj.t >= traj.t[-1] - task.hold - 1e-9
+    max_e = float(np.abs(e[window]).max())
+    max_v = float(np.abs(qd[window]).max())
+    ok_each = (np.abs(e).max(axis=1) <= task.angle_tol) & (np.abs(qd).max(axis=1) <= task.speed_tol)
+    time_upright = None
+    if ok_each[-1]:
+        bad = np.flatnonzero(~ok_each)
+        first = 0 if bad.size == 0 else int(bad[-1]) + 1
+        time_upright = float(traj.t[first])
+    success = max_e <= task.angle_tol and max_v <= task.speed_tol
+    return SuccessReport(success, max_e, max_v, time_upright)
+
+
+def lift_cost(traj: Trajectory, task: LiftTask) -> float:
+    """The shaping cost of a trajectory (see the module docstring); lower is better."""
+    robot = task.robot
+    u_up = robot.potential_energy(task.q_goal)
+    u_down = robot.potential_energy(task.q_start)
+    deficit = (u_up - traj.potential) / (u_up - u_down)
+    e, qd = _errors(traj, task)
+    window = traj.t >= traj.t[-1] - task.hold - 1e-9
+    h = np.sum((e[window] / task.angle_tol) ** 2, axis=1)
+    h += np.sum((qd[window] / task.speed_tol) ** 2, axis=1)
+    # Later samples weigh more (weight proportional to t): where the arm is at the end
+    # matters more than how it got there, so a back-swing costs little and a partial
+    # lift that stalls costs a lot.
+    w = traj.t / traj.t.sum() if traj.t[-1] > 0 else np.full(len(traj.t), 1.0 / len(traj.t))
+    peak = task.peak_weight * float(deficit.min())
+    return float(w @ deficit + peak + task.hold_weight * np.log1p(h).mean())
+
+
+def rollout(policy: SwitchingPDPolicy, task: LiftTask, *, kinematics: bool = True) -> Trajectory:
+    """Simulate ``policy`` on the task from straight down at rest."""
+    return simulate(
+        task.robot,
+        policy,
+        task.q_start,
+        duration=task.duration,
+        dt=task.dt,
+        kinematics=kinematics,
+    )
+
+
+def upright_stiffness(task: LiftTask) -> NDArray[np.float64]:
+    """The gravity stiffness ``K_g = dG/dq`` at the goal posture, shape (n, n), N m/rad.
+
+    At the upright equilibrium gravity destabilizes: a PD law with diagonal
+    ``Kp`` holds it (for any ``Kd > 0``) when ``Kp + K_g`` is positive definite,
+    the Hessian of gravity plus spring potential being positive there.
+    """
+    robot, q = task.robot, task.q_goal
+    h = 1e-6
+    cols = [
+        (robot.gravity_torque(q + h * e) - robot.gravity_torque(q - h * e)) / (2 * h)
+        for e in np.eye(robot.n)
+    ]
+    K = np.array(cols).T
+    return 0.5 * (K + K.T)
+
+
+def holding_gains(task: LiftTask, margin: float = 1.1) -> NDArray[np.float64]:
+    """A floor for the diagonal proportional gains that hold the upright, shape (n,).
+
+    ``kp_j = -margin * K_g[j, j]``: ``diag(kp) + K_g`` can only be positive
+    definite if each of its diagonal entries is positive, so a second phase
+    with a smaller gain on some joint cannot hold the payload up.  (The
+    condition is necessary, not sufficient: the search still has to find
+    gains that hold.)  The search keeps ``kp2`` above this floor.
+    """
+    return margin * np.maximum(-np.diag(upright_stiffness(task)), 0.0)
+
+
+def initial_policy(task: LiftTask) -> SwitchingPDPolicy:
+    """The crude starting point of the search ("imitation" in [12]).
+
+    Phase 1 swings the arm back (joint 1 clockwise, distal joints folded)
+    for half a second; phase 2 drives every joint to upright with stiff
+    gains.  On its own this fails: the swing is too weak.
+    """
+    n = task.robot.n
+    L = task.robot.tau_limits
+    back = np.full(n, 1.0)
+    back[0] = -math.pi / 2 - 0.8
+    return SwitchingPDPolicy(
+        q_ref1=back,
+        kp1=L * 2.0,
+        kd1=L * 0.3,
+        q_ref2=task.q_goal,
+        kp2=np.maximum(L * 10.0, 1.2 * holding_gains(task)),
+        kd2=L * 2.0,
+        t_switch=0.5,
+        wrap=False,
+    )
+
+
+def with_payload(task: LiftTask, payload: float) -> LiftTask:
+    """The same task for the same arm carrying another payload (kg)."""
+    return replace(task, robot=task.robot.with_payload(payload))
+
+
+def payload_curriculum(payload: float, step: float = 1.0) -> tuple[float, ...]:
+    """Intermediate payloads for :func:`policy_search`: 1, 2, ... kg below ``payload``.
+
+    The unloaded arm can lift itself almost statically, and the starting
+    policy does so for payloads up to about 1 kg; each stage makes the swing
+    a little harder, and the search starts each from the last stage's best.
+    """
+    if payload <= step:
+        return ()
+    return tuple(float(p) for p in np.arange(step, payload - 0.25 * step, step))

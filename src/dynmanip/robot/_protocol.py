@@ -1,0 +1,108 @@
+"""The robot contract: what every analysis in dynmanip needs from a robot model.
+
+:class:`RobotModel` is a :class:`typing.Protocol`.  :class:`~dynmanip.robot.Robot`
+(pinocchio), the planar chains and any model of your own that has these
+attributes and methods can be analysed, swept, searched and simulated; no
+analysis reaches past them.  ``isinstance(obj, RobotModel)`` checks that the
+names exist (not their signatures).
+
+Bring your own model by providing ``batch_terms`` (the one dynamics entry
+point) plus ``position`` and ``jacobian`` (kinematics, for the self-motion
+search).  :class:`SimulatedRobot` adds what :func:`~dynmanip.simulation.simulate`
+needs.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validation import check_torque_limits
+from ..dynamics import BatchTerms
+from ._pinocchio import Robot
+
+__all__ = ["RobotModel", "SimulatedRobot", "torque_limits"]
+
+
+@runtime_checkable
+class RobotModel(Protocol):
+    """A serial arm with a task frame and torque limits, as the analyses see it.
+
+    Attributes
+    ----------
+    name : str
+        Recorded in results.
+    n, m : int
+        Joints and task dimension.
+    task_axes : tuple of str
+        Names of the task components, e.g. ``("x", "y")``; used for CSV
+        columns and plot labels.
+    tau_min, tau_max : (n,) ndarray
+        Torque limits, ``tau_min < tau_max``.
+    q_min, q_max : (n,) ndarray
+        Joint position limits (``-inf``/``inf`` where there are none).
+    """
+
+    name: str
+    n: int
+    m: int
+    task_axes: tuple[str, ...]
+    tau_min: NDArray[np.float64]
+    tau_max: NDArray[np.float64]
+    q_min: NDArray[np.float64]
+    q_max: NDArray[np.float64]
+
+    def batch_terms(
+        self, Q: ArrayLike, QD: ArrayLike | None = None, *, check_input: bool = True
+    ) -> BatchTerms:
+        """M, C, G, J, J_dot qd and x at the states ``Q, QD (N, n)``, stacked.
+
+        ``check_input=False`` promises finite float64 ``(N, n)`` arrays; a model
+        may then skip its checks (or ignore the flag).
+        """
+        ...
+
+    def position(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Task vector x(q), shape (m,)."""
+        ...
+
+    def jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Task Jacobian J(q), shape (m, n)."""
+        ...
+
+
+@runtime_checkable
+class SimulatedRobot(RobotModel, Protocol):
+    """A :class:`RobotModel` that can also be integrated forward in time.
+
+    ``check_input=False`` promises finite float64 ``(n,)`` arrays, so a model
+    may skip its checks in the integrator's inner loop (or ignore the flag).
+    """
+
+    def forward_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, *, check_input: bool = True
+    ) -> NDArray[np.float64]:
+        """Joint accelerations M^-1 (tau - C - G), shape (n,)."""
+        ...
+
+    def kinetic_energy(self, q: ArrayLike, qd: ArrayLike, *, check_input: bool = True) -> float:
+        """Kinetic energy in J."""
+        ...
+
+    def potential_energy(self, q: ArrayLike, *, check_input: bool = True) -> float:
+        """Gravitational potential energy in J."""
+        ...
+
+
+def torque_limits(robot: RobotModel) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The torque limits ``(tau_min, tau_max)`` of a robot model, checked.
+
+    A :class:`~dynmanip.robot.Robot` checked its limits when it was built and
+    keeps them read-only, so they are returned as they are; any other model's
+    are checked here (shapes, finite, ``tau_min < tau_max``).
+    """
+    if isinstance(robot, Robot):
+        return robot.tau_min, robot.tau_max
+    return check_torque_limits(robot.n, tau_min=robot.tau_min, tau_max=robot.tau_max)
