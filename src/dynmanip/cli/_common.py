@@ -109,6 +109,19 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
         "--axes", default="xyz", help="task-space axes of the URDF frame position (default: xyz)"
     )
     group.add_argument(
+        "--lock",
+        default=None,
+        metavar="JOINTS",
+        help="URDF joints to hold at their neutral position, comma-separated "
+        "(gripper fingers, a floating base)",
+    )
+    group.add_argument(
+        "--allow-invalid-inertia",
+        action="store_true",
+        help="load URDF inertias that no body can have (not positive semi-definite, "
+        "or violating the triangle inequality) instead of refusing the file",
+    )
+    group.add_argument(
         "--tau-limits",
         type=vector_arg("--tau-limits"),
         default=None,
@@ -136,10 +149,19 @@ def robot_from_args(args: argparse.Namespace):
         if args.payload:
             raise CLIError("--payload applies to named planar arms; add the payload to the URDF")
         return Robot.from_urdf(
-            args.urdf, args.frame, axes=args.axes, tau_limits=args.tau_limits, gravity=args.gravity
+            args.urdf,
+            args.frame,
+            axes=args.axes,
+            tau_limits=args.tau_limits,
+            gravity=args.gravity,
+            locked_joints=_joint_list(args.lock),
+            allow_invalid_inertia=args.allow_invalid_inertia,
         )
-    if args.frame is not None:
-        raise CLIError("--frame applies to --urdf models")
+    for given, option in ((args.frame, "--frame"), (args.lock, "--lock")):
+        if given is not None:
+            raise CLIError(f"{option} applies to --urdf models")
+    if args.allow_invalid_inertia:
+        raise CLIError("--allow-invalid-inertia applies to --urdf models")
     if args.axes != "xyz":
         raise CLIError("--axes applies to --urdf models")
     if args.robot is not None and not args.robot.strip():
@@ -148,6 +170,15 @@ def robot_from_args(args: argparse.Namespace):
     if args.tau_limits is not None:
         robot = robot.with_limits(tau_limits=args.tau_limits)
     return robot
+
+
+def _joint_list(text: str | None) -> list[str]:
+    if text is None:
+        return []
+    names = [name.strip() for name in text.split(",")]
+    if not all(names):
+        raise CLIError(f"--lock: expected comma-separated joint names, got {text!r}")
+    return names
 
 
 def format_vector(arr, *, width: int = 9, sep: str = "  ") -> str:

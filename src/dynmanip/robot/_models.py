@@ -18,19 +18,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import check_number
+from ._urdf import RobotModelError, UrdfDescription, read_urdf
 
 __all__ = [
     "RobotModelError",
     "build_planar_model",
     "effort_limits",
+    "frame_index",
+    "joint_names",
     "pinocchio",
     "set_gravity",
     "urdf_model",
 ]
-
-
-class RobotModelError(ValueError):
-    """A robot description that cannot be used (unreadable URDF, unknown frame, ...)."""
 
 
 def pinocchio():
@@ -61,46 +60,197 @@ def _captured_native_stderr():
             captured.append(tmp.read().decode(errors="replace"))
 
 
-def urdf_model(path: str, locked_joints: Sequence[str] = ()):
+def urdf_model(
+    path: str, locked_joints: Sequence[str] = (), *, allow_invalid_inertia: bool = False
+):
     """The pinocchio model of a URDF file, with ``locked_joints`` held at their neutral position.
+
+    The file is checked first (:func:`~dynmanip.robot._urdf.read_urdf`):
+    ``continuous`` joints become unbounded revolute joints, mimic joints
+    follow their leaders (locking a leader locks its followers), and a
+    ``floating`` or ``planar`` joint must be locked.
 
     Raises
     ------
     RobotModelError
-        If the file is missing or cannot be parsed (with the parser's own
-        message), a joint to lock does not exist, or nothing can move.
+        If the file is missing, cannot be parsed (with the parser's own
+        message) or fails a check of :func:`read_urdf`; a joint to lock does
+        not exist, is fixed, or follows a leader that is not locked; a base
+        joint is not locked; a joint moves no mass; or nothing can move.
     """
     pin = pinocchio()
-    if not os.path.isfile(path):
-        raise RobotModelError(f"URDF file not found: {path}")
+    urdf = read_urdf(path)
     try:
         with _captured_native_stderr() as native:
-            model = pin.buildModelFromUrdf(path)
+            model = pin.buildModelFromXML(urdf.xml, mimic=True)
     except Exception as exc:  # pinocchio raises bare RuntimeError/ValueError on bad XML
         detail = " ".join(" ".join(native).split())
         reason = " ".join(str(exc).split())
         extra = f" (parser: {detail})" if detail else ""
         raise RobotModelError(f"cannot parse URDF {path}: {reason}{extra}") from exc
-    if locked_joints:
-        missing = [j for j in locked_joints if not model.existJointName(j)]
-        if missing:
-            raise RobotModelError(f"unknown joints to lock: {missing}")
-        ids = [model.getJointId(j) for j in locked_joints]
-        model = pin.buildReducedModel(model, ids, pin.neutral(model))
+    locked = _joints_to_lock(model, urdf, list(locked_joints))
+    unlocked_base = {j: kind for j, kind in urdf.base_joints.items() if j not in locked}
+    if unlocked_base:
+        joint, kind = next(iter(unlocked_base.items()))
+        raise RobotModelError(
+            f"URDF {path}: joint {joint!r} is {kind}: dynmanip analyses fixed-base arms; "
+            f"lock it (locked_joints=[{joint!r}], --lock {joint}) to hold the base at its origin"
+        )
+    if locked:
+        model = _reduced(model, locked)
     if model.nv == 0:
         raise RobotModelError(f"URDF {path} has no movable joints")
+    _check_inertias_that_move(model, urdf, path, allow_invalid_inertia)
+    _check_every_joint_moves_mass(model, urdf, path)
     return model
+
+
+def _check_inertias_that_move(
+    model, urdf: UrdfDescription, path: str, allow_invalid_inertia: bool
+) -> None:
+    """Refuse impossible inertials of links that a joint moves (the others change no term)."""
+    pin = pinocchio()
+    for frame in model.frames:
+        problem = urdf.impossible_inertias.get(frame.name)
+        if frame.type != pin.FrameType.BODY or frame.parentJoint == 0 or problem is None:
+            continue
+        if allow_invalid_inertia and not problem.startswith("negative mass"):
+            continue
+        hint = (
+            ""
+            if problem.startswith("negative")
+            else ("; allow_invalid_inertia=True (--allow-invalid-inertia) loads it anyway")
+        )
+        raise RobotModelError(
+            f"URDF {path}: link {frame.name!r} has a physically impossible inertial: "
+            f"{problem}{hint}"
+        )
+
+
+def _joints_to_lock(model, urdf: UrdfDescription, requested: list[str]) -> list[str]:
+    """``requested`` plus the mimic joints that follow them, checked against the model."""
+    for joint in requested:
+        if not isinstance(joint, str) or not model.existJointName(joint):
+            fixed = isinstance(joint, str) and joint in _fixed_joints(model)
+            why = "is a fixed joint (nothing to lock)" if fixed else "is not a joint of the model"
+            raise RobotModelError(f"cannot lock {joint!r}: it {why}")
+        leader = urdf.mimic.get(joint)
+        if leader is not None and leader not in requested:
+            raise RobotModelError(
+                f"cannot lock {joint!r} alone: it mimics {leader!r}; lock {leader!r} to hold both"
+            )
+    locked = list(dict.fromkeys(requested))
+    for joint in locked:  # grows while followers of followers are appended
+        locked.extend(f for f, lead in urdf.mimic.items() if lead == joint and f not in locked)
+    return locked
+
+
+_CLASH = " (joint)"  # URDF names have no spaces in practice
+
+
+def _reduced(model, locked: list[str]):
+    """``model`` with the joints ``locked`` held at their neutral position.
+
+    pinocchio's reduction looks frames up by the joint's name and fails when
+    a link has the same name (Z1's ``gripperStator``, SO-100's ``gripper``);
+    such joints and their frames carry a suffix while it runs.
+    """
+    pin = pinocchio()
+    links = {f.name for f in model.frames if f.type == pin.FrameType.BODY}
+    for i, frame in enumerate(model.frames):
+        if frame.type != pin.FrameType.BODY and frame.name in links:
+            frame.name += _CLASH
+            model.frames[i] = frame  # the list holds copies
+    for j in range(model.njoints):
+        if model.names[j] in links:
+            model.names[j] += _CLASH
+    ids = [model.getJointId(j + _CLASH if j in links else j) for j in locked]
+    reduced = pin.buildReducedModel(model, ids, pin.neutral(model))
+    for i, frame in enumerate(reduced.frames):
+        if frame.name.endswith(_CLASH):
+            frame.name = frame.name[: -len(_CLASH)]
+            reduced.frames[i] = frame
+    for j in range(reduced.njoints):
+        if reduced.names[j].endswith(_CLASH):
+            reduced.names[j] = reduced.names[j][: -len(_CLASH)]
+    return reduced
+
+
+def _fixed_joints(model) -> set[str]:
+    pin = pinocchio()
+    return {f.name for f in model.frames if f.type == pin.FrameType.FIXED_JOINT}
+
+
+def _check_every_joint_moves_mass(model, urdf: UrdfDescription, path: str) -> None:
+    """Refuse joints whose whole subtree has neither mass nor inertia (M is then singular)."""
+    pin = pinocchio()
+    still = []
+    for j in range(1, model.njoints):
+        if model.nvs[j] == 0:
+            continue
+        subtree = list(model.subtrees[j])
+        for follower, leader in urdf.mimic.items():  # a mimic joint moves with its leader
+            if leader == model.names[j] and model.existJointName(follower):
+                subtree += list(model.subtrees[model.getJointId(follower)])
+        inertias = [model.inertias[k] for k in subtree]
+        if all(i.mass == 0 and not np.any(i.inertia) for i in inertias):
+            still.append((model.names[j], subtree))
+    if not still:
+        return
+    joint, subtree = still[0]
+    links = [
+        f.name
+        for f in model.frames
+        if f.type == pin.FrameType.BODY
+        and f.parentJoint in subtree
+        and f.name in urdf.links_without_mass
+    ]
+    joints = ", ".join(repr(str(nm)) for nm, _ in still)
+    raise RobotModelError(
+        f"URDF {path}: joint(s) {joints} move no mass, so M is singular "
+        f"(links without <inertial>: {', '.join(map(repr, links)) or 'none'}); "
+        "add inertials or lock the joint(s)"
+    )
+
+
+def frame_index(model, name: str) -> int:
+    """Index of the frame ``name``; a link (body) frame wins over a joint frame of the same name.
+
+    URDFs may give a link and a joint the same name (``gripper``); the task
+    frame is then the link.
+
+    Raises
+    ------
+    RobotModelError
+        If no frame has that name.
+    """
+    pin = pinocchio()
+    matches = [i for i, f in enumerate(model.frames) if f.name == name]
+    if not matches:
+        known = ", ".join(dict.fromkeys(f.name for f in model.frames if f.name != "universe"))
+        raise RobotModelError(f"unknown frame {name!r}; the model has: {known}")
+    bodies = [i for i in matches if model.frames[i].type == pin.FrameType.BODY]
+    return (bodies or matches)[0]
 
 
 def effort_limits(model) -> NDArray[np.float64]:
     """The URDF ``effort`` limits of the joints, N m; raises if a joint has none."""
     effort = np.array(model.effortLimit, dtype=float)
-    bad = [nm for nm, e in zip(list(model.names)[1:], effort) if not (np.isfinite(e) and e > 0)]
+    bad = []
+    for j in range(1, model.njoints):  # per joint, not per coordinate: names and nv differ
+        e = effort[model.idx_vs[j] : model.idx_vs[j] + model.nvs[j]]
+        if e.size and not np.all(np.isfinite(e) & (e > 0)):
+            bad.append(str(model.names[j]))
     if bad:
         raise RobotModelError(
             f"URDF gives no positive effort limit for joints {bad}; pass tau_limits"
         )
     return effort
+
+
+def joint_names(model) -> list[str]:
+    """Names of the joints that have a velocity coordinate (not the mimic followers), in order."""
+    return [str(model.names[j]) for j in range(1, model.njoints) if model.nvs[j] > 0]
 
 
 def set_gravity(model, gravity: float, axis: int) -> float:

@@ -29,7 +29,15 @@ from numpy.typing import ArrayLike, NDArray
 from .._records import build
 from .._validation import check_number, check_states, check_torque_limits, check_vector
 from ..dynamics import BatchTerms
-from ._models import RobotModelError, effort_limits, pinocchio, set_gravity, urdf_model
+from ._models import (
+    RobotModelError,
+    effort_limits,
+    frame_index,
+    joint_names,
+    pinocchio,
+    set_gravity,
+    urdf_model,
+)
 
 __all__ = ["Robot", "RobotModelError", "STANDARD_GRAVITY", "parse_axes"]
 
@@ -105,17 +113,15 @@ class Robot:
         build: dict[str, Any],
     ) -> None:
         pin = pinocchio()
-        if not model.existFrame(frame):
-            known = ", ".join(f.name for f in model.frames if f.name != "universe")
-            raise RobotModelError(f"unknown frame {frame!r}; the model has: {known}")
+        frame_id = frame_index(model, frame)
         if model.nq != model.nv:
             raise RobotModelError(
-                "only joints with one position coordinate per velocity (revolute, prismatic) "
-                f"are supported; this model has nq={model.nq}, nv={model.nv}"
+                "only joints with one position coordinate per velocity (revolute, prismatic, "
+                f"continuous) are supported; this model has nq={model.nq}, nv={model.nv}"
             )
         self._model = model
         self._local = threading.local()
-        self._frame_id = model.getFrameId(frame)
+        self._frame_id = frame_id
         self._pin = pin
         self._build = dict(build)
         self.name = name
@@ -127,7 +133,7 @@ class Robot:
         self._tau_min = _read_only(tau_min)
         self._tau_max = _read_only(tau_max)
         self.gravity = float(np.linalg.norm(model.gravity.linear))
-        self.joint_names = [str(nm) for nm in list(model.names)[1:]]
+        self.joint_names = joint_names(model)
         lower = np.array(model.lowerPositionLimit, dtype=float)
         upper = np.array(model.upperPositionLimit, dtype=float)
         # pinocchio marks "no limit" with huge finite numbers; report them as infinite.
@@ -174,15 +180,24 @@ class Robot:
         gravity: float = STANDARD_GRAVITY,
         locked_joints: Sequence[str] = (),
         name: str | None = None,
+        allow_invalid_inertia: bool = False,
     ) -> Robot:
         """Load a fixed-base arm from a URDF file.
+
+        The file is checked before it is used: numbers that do not parse and
+        physically impossible inertias are refused, ``continuous`` joints are
+        unbounded revolute joints, ``mimic`` joints follow their leader (the
+        arm has one joint per leader), and a ``floating``/``planar`` base must
+        be locked.  When a link and a joint share the name ``frame``, the task
+        frame is the link.
 
         Parameters
         ----------
         path : path-like
             URDF file.
         frame : str
-            Name of the end-effector frame (a link or joint name in the URDF).
+            Name of the end-effector frame (a link or joint name in the URDF;
+            the link when both have that name).
         axes : str or sequence of int, default "xyz"
             World axes of the frame position that form the task vector.
         tau_limits : (n,) array_like, optional
@@ -193,21 +208,30 @@ class Robot:
             Gravitational acceleration along world -z, in m/s^2.
         locked_joints : sequence of str
             Joints removed from the chain and held at their neutral position
-            (e.g. the fingers of a gripper).
+            (e.g. the fingers of a gripper, or a floating base); locking a
+            leader also locks the joints that mimic it.
         name : str, optional
             Overrides the URDF robot name.
+        allow_invalid_inertia : bool, default False
+            Load inertias that are not positive semi-definite or violate the
+            triangle inequality instead of refusing the file.
 
         Raises
         ------
         RobotModelError
-            If the file cannot be read or parsed, the frame does not exist, a
-            joint has no usable effort limit, or the model has joints with
-            more position than velocity coordinates.
+            If the file cannot be read, parsed or trusted (see
+            :func:`~dynmanip.robot._urdf.read_urdf`), the frame does not exist,
+            a joint has no usable effort limit or moves no mass, or the base
+            is not fixed.
         """
         path = os.fspath(path)
+        if isinstance(locked_joints, str):
+            raise RobotModelError(
+                f"locked_joints must be a sequence of joint names, got the string {locked_joints!r}"
+            )
         if not isinstance(frame, str) or not frame:
             raise RobotModelError(f"frame must be the name of a URDF link or joint, got {frame!r}")
-        model = urdf_model(path, locked_joints)
+        model = urdf_model(path, locked_joints, allow_invalid_inertia=allow_invalid_inertia)
         g = set_gravity(model, gravity, axis=2)
         if tau_limits is None and tau_min is None and tau_max is None:
             tau_limits = effort_limits(model)
@@ -222,6 +246,7 @@ class Robot:
             "gravity": g,
             "locked_joints": tuple(locked_joints),
             "name": name,
+            "allow_invalid_inertia": bool(allow_invalid_inertia),
         }
         return cls(
             model,
@@ -416,10 +441,11 @@ class Robot:
         return float(self._pin.computePotentialEnergy(self._model, self._data, q))
 
     def link_points(self, q: ArrayLike) -> NDArray[np.float64]:
-        """World positions of the joints and the end-effector, shape (n + 1, 3).
+        """World positions of the joints and the end-effector, shape (joints + 1, 3).
 
-        Row ``i`` is the origin of joint ``i``; the last row is the
-        end-effector frame.  Used to draw the arm.
+        Row ``i`` is the origin of the model's joint ``i`` (``n`` of them, plus
+        any mimic joints); the last row is the end-effector frame.  Used to
+        draw the arm.
         """
         pin, data = self._pin, self._data
         pin.forwardKinematics(self._model, data, self._q(q))
