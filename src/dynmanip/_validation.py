@@ -9,6 +9,7 @@ returns the validated value (float64 arrays, Python numbers).
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -16,6 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _linalg
 
 __all__ = [
+    "as_real_array",
     "StateError",
     "check_vector",
     "check_joint_vector",
@@ -66,11 +68,33 @@ def _finite(name: str, arr: NDArray[np.float64]) -> NDArray[np.float64]:
     return arr
 
 
-def _as_float(name: str, value: ArrayLike) -> NDArray[np.float64]:
+def as_real_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """``value`` as a float64 array; refuses text, booleans and complex numbers.
+
+    ``np.array(["1", "2"], dtype=float)`` reads text as numbers and complex
+    input loses its imaginary part with only a warning: neither is what a
+    caller who passed them meant.
+    """
     try:
-        return np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric, got {value!r}") from exc
+        arr = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nested sequences
+        raise ValueError(f"{name} must be numeric, got {_short(value)}") from exc
+    kind = arr.dtype.kind
+    if kind == "O" and all(
+        isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_) for v in arr.flat
+    ):
+        kind = "f"  # Fractions, Decimals, sympy Floats: real numbers in Python objects
+    if kind == "c":
+        raise ValueError(f"{name} must be real, got complex numbers")
+    if kind not in "iuf":
+        what = {"U": "text", "S": "bytes", "b": "booleans"}.get(kind, "non-numbers")
+        raise ValueError(f"{name} must be numeric, got {what}: {_short(value)}")
+    return arr.astype(np.float64)
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def check_vector(name: str, value: ArrayLike, size: int | None = None) -> NDArray[np.float64]:
@@ -94,7 +118,7 @@ def check_vector(name: str, value: ArrayLike, size: int | None = None) -> NDArra
     ValueError
         If ``value`` is not one-dimensional, has the wrong length or is not finite.
     """
-    arr = _as_float(name, value)
+    arr = as_real_array(name, value)
     if arr.ndim != 1:
         raise ValueError(f"{name} must be a vector, got an array of shape {arr.shape}")
     if size is not None and arr.shape[0] != size:
@@ -104,7 +128,7 @@ def check_vector(name: str, value: ArrayLike, size: int | None = None) -> NDArra
 
 def check_joint_vector(name: str, value: ArrayLike, robot) -> NDArray[np.float64]:
     """A finite (n,) vector with one entry per joint of ``robot``; the message names the robot."""
-    arr = _as_float(name, value)
+    arr = as_real_array(name, value)
     if arr.ndim != 1:
         raise ValueError(f"{name} must be a vector, got an array of shape {arr.shape}")
     if arr.shape[0] != robot.n:
@@ -119,7 +143,7 @@ def check_matrix(
 
     ``None`` in ``shape`` accepts any size along that axis.
     """
-    arr = _as_float(name, value)
+    arr = as_real_array(name, value)
     if arr.ndim != 2:
         raise ValueError(f"{name} must be a 2-D array, got an array of shape {arr.shape}")
     for axis, want in enumerate(shape):
@@ -151,12 +175,18 @@ def check_states(
 
 
 def check_direction(name: str, value: ArrayLike, size: int) -> NDArray[np.float64]:
-    """Return ``value`` normalized to unit length; reject the zero vector."""
+    """Return ``value`` normalized to unit length; reject the zero vector.
+
+    Any non-zero finite vector is a direction, however long or short: it is
+    scaled by its largest entry before its norm is taken, so neither
+    ``[1e308, 1e308]`` nor ``[1e-320, 0]`` overflows or underflows.
+    """
     arr = check_vector(name, value, size)
-    norm = float(np.linalg.norm(arr))
-    if norm <= 1e-12:
+    largest = float(np.max(np.abs(arr))) if arr.size else 0.0
+    if largest == 0.0:
         raise ValueError(f"{name} must be a non-zero vector, got {arr.tolist()}")
-    return arr / norm
+    arr = arr / largest
+    return arr / float(np.linalg.norm(arr))
 
 
 def check_torque_limits(
@@ -278,7 +308,7 @@ def check_number(
         v = float(value)
     except (TypeError, ValueError, OverflowError):
         raise ValueError(message) from None
-    if isinstance(value, (bool, np.bool_)) or not math.isfinite(v):
+    if isinstance(value, bool | np.bool_ | str | bytes) or not math.isfinite(v):
         raise ValueError(message)
     if (positive and v <= 0) or (minimum is not None and v < minimum):
         raise ValueError(message)

@@ -33,7 +33,11 @@ __all__ = [
     "directional_capability",
     "empirical_beta",
     "polytope_generators",
+    "checked_polytope_generators",
     "polytope_batch",
+    "ACCELERATION_RANGE",
+    "out_of_range",
+    "range_problem",
     "margin_batch",
     "directional_batch",
 ]
@@ -50,6 +54,77 @@ class AccelerationPolytope(Zonotope):
     """
 
 
+ACCELERATION_RANGE = 1e100
+"""Largest magnitude (m/s^2) of a generator or centre entry the geometry computes with.
+
+The zonotope and distance computations multiply up to three such entries,
+which stays finite below 1e100; likewise a polytope whose longest generator
+is below ``1 / ACCELERATION_RANGE`` (but not zero) would lose its shape to
+underflow.  No arm comes near either end (the paper's arm reaches about
+1e2).  A polytope beyond them is refused with the input that put it there,
+rather than answered with inf, NaN or a shape that is not its own."""
+
+
+def out_of_range(gens: NDArray[np.float64], center: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Which polytopes of a stack leave the range the geometry computes in.
+
+    ``gens (N, m, n)``, ``center (N, m)``: a generator or centre entry
+    beyond :data:`ACCELERATION_RANGE`, a longest generator entry below its
+    inverse (all-zero generators are a point, and fine), or a non-finite
+    entry.  Returns ``(N,)`` booleans.
+    """
+    R = ACCELERATION_RANGE
+    N = len(gens)
+    if gens.size:
+        peak = np.maximum(gens.max(axis=(1, 2)), -gens.min(axis=(1, 2)))  # NaN propagates
+    else:
+        peak = np.zeros(N)
+    inside = (peak <= R) & ((peak >= 1.0 / R) | (peak == 0.0))
+    if center.size:
+        inside &= np.maximum(center.max(axis=1), -center.min(axis=1)) <= R
+    return ~inside
+
+
+def range_problem(
+    gens: NDArray[np.float64],
+    center: NDArray[np.float64],
+    x_vel: NDArray[np.float64] | None = None,
+    x_grav: NDArray[np.float64] | None = None,
+) -> str:
+    """Why one polytope (``gens (m, n)``, ``center (m,)``) is out of range, naming the input.
+
+    ``x_vel`` and ``x_grav`` (m,), when known, tell a joint velocity that is
+    too large from gravity or torque limits that are.
+    """
+    R = ACCELERATION_RANGE
+
+    def peak(a) -> str:
+        a = np.abs(a[np.isfinite(a)]) if np.isfinite(a).any() else np.array([np.inf])
+        return f"{float(np.max(a, initial=0.0)):.3g}"
+
+    limit = f"dynmanip computes accelerations from {1 / R:.0e} to {R:.0e} m/s^2"
+    for name, part, why in (
+        ("velocity bias x_vel", x_vel, "qd is too large"),
+        ("gravity bias x_grav", x_grav, "gravity is too large"),
+    ):
+        if part is not None and not (np.abs(part) <= R).all():
+            if np.isfinite(part).all():
+                return f"{why}: the {name} reaches {peak(part)} m/s^2 ({limit})"
+            return f"{why}: the {name} overflows"
+    size = float(np.max(np.abs(gens), initial=0.0)) if np.isfinite(gens).all() else np.inf
+    if size > R:
+        return (
+            "the torque limits are too large for this mass matrix: J M^-1 L reaches "
+            f"{peak(gens)} m/s^2 ({limit}; check their units)"
+        )
+    if 0.0 < size < 1.0 / R:
+        return (
+            "the torque limits are too small for this mass matrix: J M^-1 L is at most "
+            f"{size:.3g} m/s^2 ({limit}; check their units)"
+        )
+    return f"the centre of the acceleration polytope reaches {peak(center)} m/s^2 ({limit})"
+
+
 def polytope_generators(
     JMinv: NDArray[np.float64],
     tau_min: NDArray[np.float64],
@@ -62,11 +137,35 @@ def polytope_generators(
     ``(G (..., m, n), center (..., m))`` with L the half-range of the limits
     and the centre shifted by the torque at the middle of the range.
     """
-    gens = JMinv * (0.5 * (tau_max - tau_min))
-    mid = 0.5 * (tau_min + tau_max)
+    # halves first: tau_max - tau_min overflows for limits near the largest float
+    gens = JMinv * (0.5 * tau_max - 0.5 * tau_min)
+    mid = 0.5 * tau_min + 0.5 * tau_max
     if not np.logical_or.reduce(mid):  # symmetric limits: the centre is the bias
         return gens, x_bias
     return gens, x_bias + (JMinv @ mid[:, None])[..., 0]
+
+
+def checked_polytope_generators(
+    JMinv: NDArray[np.float64],
+    tau_min: NDArray[np.float64],
+    tau_max: NDArray[np.float64],
+    x_bias: NDArray[np.float64],
+):
+    """:func:`polytope_generators` of a stack ``JMinv (N, m, n)``, refused out of range.
+
+    Raises
+    ------
+    ValueError
+        If a polytope leaves :data:`ACCELERATION_RANGE`.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        gens, center = polytope_generators(JMinv, tau_min, tau_max, x_bias)
+    bad = out_of_range(gens.reshape((-1, *gens.shape[-2:])), center.reshape(-1, center.shape[-1]))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        g, c = gens.reshape((-1, *gens.shape[-2:]))[i], center.reshape(-1, center.shape[-1])[i]
+        raise ValueError(range_problem(g, c))
+    return gens, center
 
 
 def polytope_batch(
@@ -79,8 +178,14 @@ def polytope_batch(
     svd=None,
     norms=None,
 ) -> ZonotopeBatch:
-    """The acceleration polytopes of a stack: validated ``JMinv (N, m, n)``, ``x_bias (N, m)``."""
-    gens, center = polytope_generators(JMinv, tau_min, tau_max, x_bias)
+    """The acceleration polytopes of a stack: validated ``JMinv (N, m, n)``, ``x_bias (N, m)``.
+
+    Raises
+    ------
+    ValueError
+        If a polytope leaves :data:`ACCELERATION_RANGE`.
+    """
+    gens, center = checked_polytope_generators(JMinv, tau_min, tau_max, x_bias)
     return zonotope_batch(gens, center, vertices=vertices, svd=svd, norms=norms)
 
 

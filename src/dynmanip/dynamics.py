@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _linalg
 from ._records import build
-from ._validation import StateError, check_mass_matrix, check_vector
+from ._validation import StateError, as_real_array, check_mass_matrix, check_vector
 
 __all__ = [
     "BatchTerms",
@@ -259,10 +259,7 @@ def gravity_bias_from_map(
 
 # --------------------------------------------------------------------------- checked API
 def _as_stack(name: str, value: ArrayLike, ndim: int) -> NDArray[np.float64]:
-    try:
-        arr = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be numeric, got {value!r}") from exc
+    arr = as_real_array(name, value)
     if arr.ndim not in (ndim, ndim + 1):
         raise ValueError(
             f"{name} must have {ndim} dimensions (or {ndim + 1} for a stack of states), "

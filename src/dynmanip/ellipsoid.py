@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _linalg
 from ._validation import check_matrix, check_square, check_torque_limits, check_vector
-from .capability import polytope_generators
+from .capability import checked_polytope_generators
 from .dynamics import torque_to_acceleration
 
 __all__ = [
@@ -190,7 +190,7 @@ def dynamic_manipulability_ellipsoid(
     m, n = JMinv.shape
     lo, hi = check_torque_limits(n, tau_limits, tau_min=tau_min, tau_max=tau_max)
     bias = np.zeros(m) if x_bias is None else check_vector("x_bias", x_bias, m)
-    return ellipsoid_from_map(*polytope_generators(JMinv, lo, hi, bias))
+    return ellipsoid_from_map(*checked_polytope_generators(JMinv, lo, hi, bias))
 
 
 def kinematic_ellipsoid(J: ArrayLike) -> Ellipsoid:

@@ -30,7 +30,13 @@ from numpy.typing import NDArray
 
 from .. import _linalg
 from .._validation import StateError, check_mass_matrix
-from ..capability import directional_batch, margin_batch, polytope_generators
+from ..capability import (
+    directional_batch,
+    margin_batch,
+    out_of_range,
+    polytope_generators,
+    range_problem,
+)
 from ..dynamics import (
     BatchTerms,
     acceleration_map,
@@ -116,18 +122,12 @@ def evaluate(
         x_grav = gravity_bias_from_map(JMinv, terms.G)
         x_bias = x_vel + x_grav
         gens, center = polytope_generators(JMinv, tau_min, tau_max, x_bias)
-        total = np.add.reduce(gens, axis=None) + np.add.reduce(center, axis=None)
-    # Non-finite terms make these non-finite: one test here, the diagnosis only on failure
-    # (a sum that overflows from finite values is then found finite, and passes).
-    if not np.isfinite(total) and not (np.isfinite(gens).all() and np.isfinite(center).all()):
-        check_terms(terms)
-        bad = ~np.isfinite(gens).all(axis=(1, 2)) | ~np.isfinite(center).all(axis=1)
-        raise StateError(
-            "the acceleration polytope overflows (torque limits or biases too large for "
-            "floating point)",
-            state=int(np.flatnonzero(bad)[0]),
-            states=len(gens),
-        )
+    bad = out_of_range(gens, center)
+    if bad.any():  # the diagnosis only on failure
+        check_terms(terms)  # non-finite terms are named as such
+        i = int(np.flatnonzero(bad)[0])
+        reason = range_problem(gens[i], center[i], x_vel[i], x_grav[i])
+        raise StateError(reason, state=i, states=len(gens))
     N, m, n = gens.shape
     if N:
         U, s = _linalg.svd(gens)[:2]

@@ -132,7 +132,7 @@ class Robot:
         self.m = len(self.axes)
         self._tau_min = _read_only(tau_min)
         self._tau_max = _read_only(tau_max)
-        self.gravity = float(np.linalg.norm(model.gravity.linear))
+        self.gravity = float(np.hypot.reduce(model.gravity.linear))  # no overflow at 1e308
         self.joint_names = joint_names(model)
         lower = np.array(model.lowerPositionLimit, dtype=float)
         upper = np.array(model.upperPositionLimit, dtype=float)
@@ -361,7 +361,8 @@ class Robot:
             G[i] = grav(model, data, q)
             C[i] = nle(model, data, q, qd)
         np.copyto(M, M.swapaxes(1, 2), where=self._lower)  # crba fills the upper triangle
-        C -= G
+        with np.errstate(invalid="ignore"):  # inf - inf where G overflows: check_terms names it
+            C -= G
         return build(BatchTerms, q=Q, qd=QD, M=M, C=C, G=G, J=J, jdot_qdot=jdq, x=x)
 
     def _q(self, q: ArrayLike) -> NDArray[np.float64]:

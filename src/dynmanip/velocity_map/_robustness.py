@@ -9,8 +9,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_fraction, check_states, check_torque_limits, check_vector
-from ..capability import AccelerationPolytope, acceleration_polytope
+from .._validation import (
+    as_real_array,
+    check_fraction,
+    check_states,
+    check_torque_limits,
+    check_vector,
+)
+from ..capability import ACCELERATION_RANGE, AccelerationPolytope, acceleration_polytope
 from ..dynamics import torque_to_acceleration
 from ._beta import tight_beta
 from ._hessians import check_hessians, combine, scale_hessians, velocity_hessians
@@ -85,10 +91,25 @@ class VelocityRobustness:
     flat: bool
 
     def _speeds(self, speed) -> NDArray[np.float64]:
-        v = np.asarray(speed, dtype=float)
+        v = as_real_array("speed", speed)
         if not np.all(np.isfinite(v)) or np.any(v < 0):
             raise ValueError(f"speed must be finite and non-negative, got {speed!r}")
+        peak = float(np.max(np.abs(self.facet_eigenvalues), initial=0.0))
+        fastest = float(np.max(v, initial=0.0))
+        # v^2 |lambda| is the largest shift of a facet; refuse it beyond the geometry's range
+        if peak and fastest > math.sqrt(ACCELERATION_RANGE / peak):
+            raise ValueError(
+                f"speed is too large: {fastest:g} rad/s shifts the polytope by "
+                f"{fastest**2 * peak if fastest < 1e150 else math.inf:.3g} m/s^2 "
+                f"(dynmanip computes accelerations up to {ACCELERATION_RANGE:.0e} m/s^2)"
+            )
         return v
+
+    def _shifts(self, v: NDArray[np.float64], eigenvalues: NDArray[np.float64]):
+        """``v^2 lambda_i`` per speed and facet (zeros when every lambda_i is, whatever v)."""
+        if not np.any(eigenvalues):
+            return np.zeros(v.shape + eigenvalues.shape)
+        return np.multiply.outer(v**2, eigenvalues)
 
     def radius(self, speed: ArrayLike) -> float | NDArray[np.float64]:
         """r*(q, v): the largest ball around 0 inside the polytope for every ``|qd| <= v``.
@@ -100,7 +121,7 @@ class VelocityRobustness:
         if self.flat:
             out = np.zeros_like(v)
         else:
-            worst = self.offsets + np.multiply.outer(v**2, np.minimum(0.0, self.facet_eigenvalues))
+            worst = self.offsets + self._shifts(v, np.minimum(0.0, self.facet_eigenvalues))
             out = np.maximum(0.0, worst.min(axis=-1))
         return float(out) if out.ndim == 0 else out
 
@@ -116,7 +137,7 @@ class VelocityRobustness:
         if self.flat:
             out = np.zeros_like(v)
         else:
-            worst = self.offsets + np.multiply.outer(v**2, self.facet_eigenvalues)
+            worst = self.offsets + self._shifts(v, self.facet_eigenvalues)
             out = np.maximum(0.0, worst.min(axis=-1))
         return float(out) if out.ndim == 0 else out
 
@@ -127,8 +148,8 @@ class VelocityRobustness:
         ``{x : n_i . x <= d_i + v^2 min(0, lambda_i)}``: the accelerations
         available whatever the joint velocity of norm at most v.
         """
-        v = float(self._speeds(speed))
-        return self.offsets + v**2 * np.minimum(0.0, self.facet_eigenvalues)
+        v = self._speeds(float(speed))
+        return self.offsets + self._shifts(v, np.minimum(0.0, self.facet_eigenvalues))
 
     def worst_qd(self, speed: float) -> NDArray[np.float64]:
         """A joint velocity with ``|qd| <= v`` whose polytope has radius ``radius(v)``, (n,)."""
