@@ -67,7 +67,9 @@ def test_speed_beyond_the_range_is_refused(capsys):
 
 
 def test_large_but_representable_inputs_give_finite_json(capsys):
-    assert main(["analyze", "--q", Q, "--qd", "1e40,1e40,1e40", "--direction", "1,0", "--json"]) == 0
+    assert (
+        main(["analyze", "--q", Q, "--qd", "1e40,1e40,1e40", "--direction", "1,0", "--json"]) == 0
+    )
     doc = json.loads(capsys.readouterr().out)
     assert None not in _finite_leaves(doc)
     assert doc["radius"] == 0.0 and doc["margin"] < -1e70  # far outside, and says by how much
