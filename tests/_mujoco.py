@@ -30,12 +30,13 @@ Conventions (those of dynmanip, stated here once more, independently)
   neutral position for revolute and prismatic joints).
 * Planar chains: joints about +z, gravity along -y, task vector = (x, y) of
   the tip.
-* ``C`` is the Coriolis and centrifugal torque (MuJoCo's ``qfrc_bias`` minus its value at
-  qd = 0), ``G`` the gravity torque (``qfrc_bias`` at qd = 0),
+* ``C`` is the Coriolis and centrifugal torque (MuJoCo's ``qfrc_bias`` with
+  gravity switched off), ``G`` the gravity torque (``qfrc_bias`` at qd = 0),
   ``jdot_qdot`` the classical acceleration of the task point at q_dd = 0
   (``mj_jacDot`` times qd), and the biases are taken from MuJoCo's *forward
   dynamics* at zero torque rather than from the formulas of Eqs. (6)-(7):
-  ``x_grav = J q_dd(q, 0)`` and ``x_vel = J (q_dd(q, qd) - q_dd(q, 0)) + jdot_qdot``.
+  ``x_grav = J q_dd`` at (q, 0) and ``x_vel = J q_dd + jdot_qdot`` at (q, qd)
+  without gravity.
 """
 
 from __future__ import annotations
@@ -165,12 +166,13 @@ def urdf_for_mujoco(
         Its root element (to look up links and joints).
     """
     root = ET.fromstring(text)
-    links = {link.get("name"): link for link in root.iter("link")}
+    # direct children only: <transmission> and <gazebo> elements hold <joint> tags of their own
+    links = {link.get("name"): link for link in root.findall("link")}
     for link in links.values():
         for tag in ("visual", "collision"):
             for element in link.findall(tag):
                 link.remove(element)
-    joints = {joint.get("name"): joint for joint in root.iter("joint")}
+    joints = {joint.get("name"): joint for joint in root.findall("joint")}
     missing = [name for name in locked if name not in joints]
     if missing:
         raise KeyError(f"joints to lock not in the URDF: {missing}")
@@ -222,9 +224,9 @@ def planar_mjcf(
 
 def _task_body(root: ET.Element, frame: str) -> str:
     """The URDF link whose origin is the task frame (a link, or a joint's child link)."""
-    if any(link.get("name") == frame for link in root.iter("link")):
+    if any(link.get("name") == frame for link in root.findall("link")):
         return frame
-    for joint in root.iter("joint"):
+    for joint in root.findall("joint"):
         if joint.get("name") == frame:
             return joint.find("child").get("link")
     raise KeyError(f"no link or joint named {frame!r} in the URDF")
@@ -255,8 +257,12 @@ class MujocoArm:
         self.site = model.site("task").id
         self.axes = list(axes)
 
-    def _evaluate(self, q: NDArray[np.float64], qd: NDArray[np.float64]) -> dict:
+    def _evaluate(self, q: NDArray[np.float64], qd: NDArray[np.float64], gravity: bool) -> dict:
         m, d, dof = self.model, self.data, self.dof
+        if gravity:
+            m.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_GRAVITY)
+        else:
+            m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_GRAVITY)
         d.qpos[self.qpos] = q
         d.qvel[dof] = qd
         d.qfrc_applied[:] = 0.0
@@ -287,17 +293,19 @@ class MujocoArm:
             Keys ``M, C, G, CG, J, jdot_qdot, x, x_vel, x_grav``.
         """
         q, qd = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
-        rest = self._evaluate(q, np.zeros_like(qd))
-        moving = self._evaluate(q, qd)
+        # three separate evaluations, so that no term is a difference of two others
+        weightless = self._evaluate(q, qd, gravity=False)  # C and x_vel
+        rest = self._evaluate(q, np.zeros_like(qd), gravity=True)  # G and x_grav
+        moving = self._evaluate(q, qd, gravity=True)  # C + G, and everything else
         return {
             "M": moving["M"],
-            "C": moving["bias"] - rest["bias"],
+            "C": weightless["bias"],
             "G": rest["bias"],
             "CG": moving["bias"],
             "J": moving["J"],
             "jdot_qdot": moving["jdot_qdot"],
             "x": moving["x"],
-            "x_vel": moving["xdd"] - rest["xdd"] + moving["jdot_qdot"],
+            "x_vel": weightless["xdd"] + weightless["jdot_qdot"],
             "x_grav": rest["xdd"],
         }
 
@@ -334,7 +342,7 @@ def build(
     else:
         with open(os.path.join(robots_dir, arm.urdf), encoding="utf-8") as f:
             text, root = urdf_for_mujoco(f.read(), arm.locked, mass_scale)
-        movable = {j.get("name") for j in root.iter("joint") if j.get("type") != "fixed"}
+        movable = {j.get("name") for j in root.findall("joint") if j.get("type") != "fixed"}
         if movable != set(joints):
             raise ValueError(f"URDF joints {sorted(movable)} are not the active {list(joints)}")
         spec = mujoco.MjSpec.from_string(text)
