@@ -343,3 +343,16 @@ def test_the_loaded_arm_analyses(tmp_path, rng):
     robot = Robot.from_urdf(_urdf(tmp_path, CONTINUOUS, MIMIC), "tool")
     result = analyze(robot, rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3))
     assert np.isfinite(result.radius)
+
+
+def test_a_mimic_joint_pinocchio_cannot_order_must_be_locked():
+    # pinocchio models a mimic joint only after its leader; such a file loads once it is locked
+    path = DATA / "mimic_before_leader.urdf"
+    with pytest.raises(RobotModelError, match="cannot model the mimic joint.*'a_joint'.*lock them"):
+        Robot.from_urdf(path, "c_link")
+    assert Robot.from_urdf(path, "c_link", locked_joints=["a_joint"]).joint_names == [
+        "b_joint",
+        "c_joint",
+    ]
+    # locking the leader locks the mimic joint with it
+    assert Robot.from_urdf(path, "c_link", locked_joints=["b_joint"]).joint_names == ["c_joint"]

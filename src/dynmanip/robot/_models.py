@@ -9,6 +9,7 @@ a Robot returns.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 import sys
 import tempfile
@@ -78,17 +79,26 @@ def urdf_model(
         not exist, is fixed, or follows a leader that is not locked; a base
         joint is not locked; a joint moves no mass; or nothing can move.
     """
-    pin = pinocchio()
     urdf = read_urdf(path)
+    requested = list(locked_joints)
     try:
-        with _captured_native_stderr() as native:
-            model = pin.buildModelFromXML(urdf.xml, mimic=True)
-    except Exception as exc:  # pinocchio raises bare RuntimeError/ValueError on bad XML
-        detail = " ".join(" ".join(native).split())
-        reason = " ".join(str(exc).split())
-        extra = f" (parser: {detail})" if detail else ""
-        raise RobotModelError(f"cannot parse URDF {path}: {reason}{extra}") from exc
-    locked = _joints_to_lock(model, urdf, list(locked_joints))
+        model = _parse(urdf.xml, path, mimic=True)
+    except RobotModelError as exc:
+        if "mimic" not in str(exc).lower():
+            raise
+        # pinocchio models a mimic joint only after its leader in the tree; locked, the
+        # mimic joints need no modelling, and the rest of the file loads without them
+        model = _parse(urdf.xml, path, mimic=False)
+        free = [f for f, lead in urdf.mimic.items() if f not in requested and lead not in requested]
+        if free:
+            raise RobotModelError(
+                f"URDF {path}: pinocchio cannot model the mimic joint(s) {_few(free)} (it needs "
+                "a mimic joint after its leader in the tree); lock them (locked_joints, --lock) "
+                "to analyse the rest"
+            ) from None
+        requested += [f for f, lead in urdf.mimic.items() if f not in requested]
+        urdf = dataclasses.replace(urdf, mimic={})  # independent joints now, and all locked
+    locked = _joints_to_lock(model, urdf, requested)
     unlocked_base = {j: kind for j, kind in urdf.base_joints.items() if j not in locked}
     if unlocked_base:
         joint, kind = next(iter(unlocked_base.items()))
@@ -125,6 +135,25 @@ def _check_inertias_that_move(
             f"URDF {path}: link {frame.name!r} has a physically impossible inertial: "
             f"{problem}{hint}"
         )
+
+
+def _parse(xml: str, path: str, *, mimic: bool):
+    """pinocchio's model of checked URDF text; its parser's complaints become one line."""
+    pin = pinocchio()
+    try:
+        with _captured_native_stderr() as native:
+            return pin.buildModelFromXML(xml, mimic=mimic)
+    except Exception as exc:  # pinocchio raises bare RuntimeError/ValueError on bad XML
+        detail = " ".join(" ".join(native).split())
+        reason = " ".join(str(exc).split())
+        extra = f" (parser: {detail})" if detail else ""
+        raise RobotModelError(f"cannot parse URDF {path}: {reason}{extra}") from None
+
+
+def _few(names: list[str], shown: int = 4) -> str:
+    """``'a', 'b', 'c'`` or ``'a', 'b', ... (12 in all)``."""
+    head = ", ".join(repr(n) for n in names[:shown])
+    return head if len(names) <= shown else f"{head}, ... ({len(names)} in all)"
 
 
 def _joints_to_lock(model, urdf: UrdfDescription, requested: list[str]) -> list[str]:
