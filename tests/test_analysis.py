@@ -277,3 +277,18 @@ def test_mass_matrix_check_keeps_its_thresholds(rng):
     many[57] = [[1.0, 0.5], [0.0, 1.0]]
     with pytest.raises(ValueError, match="state 57: M must be symmetric"):
         check(many)
+
+
+def test_results_show_a_one_line_summary_not_their_arrays(rng):
+    # Before: reprs were 7-13 kB array dumps.
+    from dynmanip import velocity_sweep
+
+    arm = chiacchio3()
+    one = analyze(arm, [1.0, 2.0, 0.5], [1.0, 1.0, 1.0], direction=[1.0, 0.0])
+    many = analyze_batch(arm, rng.uniform(-2, 2, (500, 3)), rng.uniform(-2, 2, (500, 3)))
+    sweep = velocity_sweep(arm, [1.0, 2.0, 0.5], [1, 1, 1], np.linspace(0, 4, 81))
+    for obj in (one, one.terms, many, sweep, one.directional):
+        text = repr(obj)
+        assert "\n" not in text and len(text) < 300, text
+    assert f"radius={one.radius:.4g}" in repr(one) and "robot='chiacchio3'" in repr(one)
+    assert "states=500" in repr(many) and f"max {many.radius.max():.4g}" in repr(many)

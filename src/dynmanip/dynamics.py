@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _linalg
-from ._records import build
+from ._records import build, summary_repr
 from ._validation import StateError, as_real_array, check_mass_matrix, check_vector
 
 __all__ = [
@@ -88,6 +88,10 @@ class DynamicsTerms:
         """Total bias x_vel + x_grav, Eq. (12), shape (m,)."""
         return self.x_vel + self.x_grav
 
+    def __repr__(self) -> str:
+        n, m = self.M.shape[-1], self.J.shape[-2]
+        return summary_repr(self, q=self.q, qd=self.qd, n=n, m=m, x=self.x)
+
     def stack(self) -> BatchTerms:
         """These terms as a stack of one state."""
         return BatchTerms(*(getattr(self, f.name)[None] for f in fields(self)))
@@ -121,6 +125,10 @@ class BatchTerms:
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
+
+    def __repr__(self) -> str:
+        N, m, n = self.J.shape
+        return summary_repr(self, states=N, n=n, m=m)
 
     def __getitem__(self, index):
         return build(

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._records import build
+from .._records import build, summary_repr
 from .._validation import (
     StateError,
     check_direction,
@@ -344,6 +344,12 @@ class VelocitySweep:
     x_vel: NDArray[np.float64]
     x_grav: NDArray[np.float64]
     beta: float
+
+    def __repr__(self) -> str:
+        speeds = f"{self.speed.min():.4g} .. {self.speed.max():.4g}" if self.speed.size else "none"
+        return summary_repr(
+            self, q=self.q, qd_direction=self.qd_direction, speeds=speeds, beta=self.beta
+        )
 
 
 def velocity_sweep(robot, q: ArrayLike, qd_direction: ArrayLike, omega: ArrayLike) -> VelocitySweep:

@@ -10,6 +10,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 from numpy.typing import NDArray
 
+from .._records import summary_repr
 from ..capability import AccelerationPolytope
 from ..dynamics import DynamicsTerms
 from ..ellipsoid import Ellipsoid, kinematic_ellipsoid
@@ -33,6 +34,9 @@ class DirectionalCapability:
 
     direction: NDArray[np.float64]
     max: float | None
+
+    def __repr__(self) -> str:
+        return summary_repr(self, direction=self.direction, max=self.max)
 
 
 @dataclass(frozen=True)
@@ -74,6 +78,22 @@ class CapabilityAnalysis:
     radius: float
     margin: float
     directional: DirectionalCapability | None = None
+
+    def __repr__(self) -> str:
+        p = self.polytope
+        extra = {} if self.directional is None else {"directional": self.directional.max}
+        return summary_repr(
+            self,
+            robot=self.robot,
+            q=self.terms.q,
+            qd=self.terms.qd,
+            radius=self.radius,
+            margin=self.margin,
+            x_vel=self.x_vel,
+            x_grav=self.x_grav,
+            polytope=f"rank {p.rank}, {len(p.offsets)} facets",
+            **extra,
+        )
 
     @functools.cached_property
     def kinematic_ellipsoid(self) -> Ellipsoid:
@@ -194,6 +214,22 @@ class BatchAnalysis:
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
+
+    def __repr__(self) -> str:
+        N, n = self.q.shape
+        spread = {}
+        if N:
+            lo, mid, hi = np.percentile(self.radius, [0, 50, 100])
+            spread["radius"] = f"min {lo:.4g}, median {mid:.4g}, max {hi:.4g}"
+        return summary_repr(
+            self,
+            robot=self.robot,
+            states=N,
+            n=n,
+            m=self.x.shape[1],
+            **spread,
+            flat=int(np.count_nonzero(self.rank < self.x.shape[1])),
+        )
 
     def columns(self, axis_names: Sequence[str] | None = None) -> dict[str, NDArray]:
         """Per-state columns for a CSV: name -> (N,) array (q, qd, x, biases, r*, margin, ...).
