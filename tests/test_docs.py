@@ -147,3 +147,16 @@ def test_relative_links_resolve(doc):
         if re.match(r"^[a-z]+:", target):  # http:, https:, mailto:
             continue
         assert (doc.parent / target).exists(), f"{doc.relative_to(ROOT)}: broken link {target}"
+
+
+MACHINE_PATH = re.compile(r"(?<![\w.])/(?:work|tmp|root|home|check|Users)/")
+
+
+def test_nothing_that_ships_names_a_path_of_a_machine():
+    shipped = [*DOCUMENTS, *(ROOT / "src" / "dynmanip" / "data").rglob("*")]
+    shipped += [*(ROOT / "examples").rglob("*")] if (ROOT / "examples").exists() else []
+    for path in shipped:
+        if path.is_file() and path.suffix in (".md", ".json", ".csv", ".py", ".txt"):
+            text = path.read_text(encoding="utf-8", errors="replace")
+            found = MACHINE_PATH.search(text)
+            assert not found, f"{path.relative_to(ROOT)}: {text[found.start():found.start() + 60]}"
