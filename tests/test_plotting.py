@@ -7,7 +7,16 @@ import numpy as np
 import pytest
 
 from dynmanip import analyze, zonotope
-from dynmanip.plotting import plot_arm, plot_ellipsoid, plot_point, plot_polytope, plot_vector
+from dynmanip.plotting import (
+    axes_dim,
+    new_axes,
+    plot_arm,
+    plot_ellipsoid,
+    plot_point,
+    plot_polytope,
+    plot_vector,
+    polytope_figure,
+)
 
 
 @pytest.fixture(autouse=True)
@@ -61,3 +70,61 @@ def test_3d_polytope_draws_every_face(spatial4):
     (coll,) = ax.collections
     ax.figure.canvas.draw()  # 3-D collections project their paths at draw time
     assert len(coll.get_paths()) == len(res.polytope.faces) == res.polytope.normals.shape[0]
+
+
+def test_planar_link_points_draw_in_2d_and_save(arm, tmp_path):
+    """link_points of a planar arm has a zero z column: 2-D axes, and savefig works
+    with a polytope on them (it used to make 3-D axes and crash in savefig)."""
+    q = [np.pi / 2, -np.pi / 2, -np.pi / 2]
+    ax = plot_arm(arm.link_points(q))
+    assert axes_dim(ax) == 2
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("x (m)", "y (m)")
+    res = analyze(arm, q, [1, 1, 1])
+    plot_polytope(res.polytope, ax, origin=res.terms.x, scale=0.02)
+    ax.figure.savefig(tmp_path / "arm.png")
+
+
+def test_dimension_mismatch_is_a_clear_error(arm, spatial4):
+    res = analyze(arm, [0.3, 0.4, 0.5])
+    with pytest.raises(ValueError, match="2-D but the axes are 3-D"):
+        plot_polytope(res.polytope, new_axes(3))
+    with pytest.raises(ValueError, match="3-D but the axes are 2-D"):
+        plot_ellipsoid(analyze(spatial4, [0.1, 0.5, -0.8, 0.3]).ellipsoid, new_axes(2))
+    with pytest.raises(ValueError, match="points are 3-D"):
+        plot_arm(spatial4.link_points([0.1, 0.5, -0.8, 0.3]), new_axes(2))
+
+
+def test_new_axes_are_labelled_in_the_units_drawn(arm):
+    res = analyze(arm, [0.3, 0.4, 0.5])
+    assert plot_polytope(res.polytope).get_xlabel() == "x acceleration (m/s$^2$)"
+    assert plot_ellipsoid(res.ellipsoid, origin=[1, 0], scale=0.01).get_ylabel() == "y (m)"
+    ax = plt.subplots()[1]
+    ax.set_xlabel("mine")
+    assert plot_polytope(res.polytope, ax).get_xlabel() == "mine"  # given axes are left alone
+
+
+def test_3d_polytope_is_translucent_and_ellipsoid_and_arrows_have_labels(spatial4, tmp_path):
+    res = analyze(spatial4, [0.1, 0.5, -0.8, 0.3], [0.5, -1, 1, 2])
+    ax = plot_polytope(res.polytope, label="P")
+    plot_ellipsoid(res.ellipsoid, ax, label="E")
+    plot_vector(np.zeros(3), res.x_vel, ax, label="x_vel")
+    assert ax.get_zlabel() == "z acceleration (m/s$^2$)"
+    poly = ax.collections[0]
+    assert np.all(poly.get_facecolor()[:, 3] < 0.5)  # the ellipsoid inside shows
+    legend = ax.legend()
+    assert [t.get_text() for t in legend.get_texts()] == ["P", "E", "x_vel"]
+    ax.figure.savefig(tmp_path / "p3.png")
+
+
+def test_polytope_figure_explains_every_element(spatial4, arm):
+    for robot, q, names in ((spatial4, [0.1, 0.5, -0.8, 0.3], "xyz"), (arm, [0.3, 0.4, 0.5], "xy")):
+        a = analyze(robot, q, np.ones(len(q)))
+        fig = polytope_figure(a, names)
+        labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+        assert labels[:3] == [
+            "acceleration polytope (gravity + velocity)",
+            "weighted ellipsoid (gravity + velocity)",
+            "zero acceleration",
+        ]
+        assert labels[3].startswith("x_vel: ") and labels[4].startswith("x_grav: ")
+        assert "m/s$^2$" in labels[3]

@@ -6,7 +6,7 @@ the figure builders return a matplotlib figure.  None calls ``plt.show()`` or
 saves a file: :func:`dynmanip.report.save_figure` saves a figure beside its data.
 
 * primitives: :func:`plot_arm`, :func:`plot_polytope`, :func:`plot_ellipsoid`,
-  :func:`plot_vector`, :func:`plot_point`, :func:`new_axes`;
+  :func:`plot_vector`, :func:`plot_point`, :func:`new_axes`, :func:`axes_dim`;
 * the velocity-bias map: :func:`plot_velocity_bias_set`,
   :func:`plot_velocity_manipulability`, :func:`plot_robust_radius`;
 * the paper's figures: :func:`figure1` ... :func:`figure6`, with the panels
@@ -30,6 +30,7 @@ from ._paper import (
 from ._primitives import (
     ELLIPSOID_GRAVITY_FACE,
     POLYTOPE_FACE,
+    axes_dim,
     new_axes,
     plot_arm,
     plot_ellipsoid,
@@ -53,6 +54,7 @@ __all__ = [
     "ELLIPSOID_GRAVITY_FACE",
     "POLYTOPE_FACE",
     "animate_lift",
+    "axes_dim",
     "bias_set_study_figure",
     "capability_vs_time_figure",
     "figure1",

@@ -48,6 +48,11 @@ def capability_vs_time_figure(t, result, *, instants=(), title: str = ""):
 def polytope_figure(a, axis_names, *, title: str = ""):
     """The polytope, ellipsoid, x_vel and x_grav of one state in acceleration coordinates.
 
+    Every element has a legend entry; the arrows' lengths are given there, and
+    an arrow shorter than 3 % of the plot is marked with a dot at its tip
+    (it is drawn to scale, so it may be hard to see).  In 3-D the polytope is
+    translucent so the ellipsoid (orange) and the arrows inside show.
+
     Parameters
     ----------
     a : CapabilityAnalysis
@@ -61,28 +66,36 @@ def polytope_figure(a, axis_names, *, title: str = ""):
     matplotlib figure
     """
     m = a.polytope.dim
-    ax = new_axes(m)
-    alpha = 0.2 if m == 3 else 1.0  # see the ellipsoid and arrows inside in 3-D
-    plot_polytope(a.polytope, ax, alpha=alpha, label="polytope (gravity + velocity)")
+    labels = [f"{c} acceleration (m/s$^2$)" for c in axis_names]
+    ax = new_axes(m, labels=labels)
+    fig = ax.figure
+    fig.set_size_inches(7.0, 6.4)
+    plot_polytope(a.polytope, ax, label="acceleration polytope (gravity + velocity)")
+    ellipsoid_label = "weighted ellipsoid (gravity + velocity)"
     if m == 3:
-        plot_ellipsoid(a.ellipsoid, ax, facecolor="C1", alpha=0.35)
+        plot_ellipsoid(a.ellipsoid, ax, label=ellipsoid_label)
     else:
-        plot_ellipsoid(a.ellipsoid, ax)
-    plot_point(np.zeros(m), ax)
-    plot_vector(np.zeros(m), a.x_vel, ax, color="k")
-    plot_vector(np.zeros(m), a.x_grav, ax, color="C0")
-    ax.set_title(title, fontsize=9)
+        plot_ellipsoid(a.ellipsoid, ax, label=ellipsoid_label, fill=False, edgecolor="C1")
+    plot_point(np.zeros(m), ax, label="zero acceleration", size=6)
     V = a.polytope.vertices
     lim = np.abs(V).max() * 1.1 if V.size else 1.0
-    labels = [f"{c}_dd (m/s$^2$)" for c in axis_names]
+    for vec, color, name in ((a.x_vel, "k", "x_vel"), (a.x_grav, "C0", "x_grav")):
+        size = float(np.linalg.norm(vec))
+        small = size < 0.03 * lim
+        text = f"{name}: {size:.3g} m/s$^2$" + (" (short: dot at its tip)" if small else "")
+        plot_vector(np.zeros(m), vec, ax, color=color, label=text)
+        if small:
+            plot_point(vec, ax, facecolor=color, edgecolor=color, size=4)
+    ax.set_title(title, fontsize=9)
     if m == 3:
         ax.set_xlim(-lim, lim)
         ax.set_ylim(-lim, lim)
         ax.set_zlim(-lim, lim)
-        ax.set_zlabel(labels[2])
-    ax.set_xlabel(labels[0])
-    ax.set_ylabel(labels[1])
-    return ax.figure
+        ax.set_box_aspect((1, 1, 1))
+        ax.legend(loc="upper left", bbox_to_anchor=(0.0, 1.0), fontsize=8)
+    else:
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=8)
+    return fig
 
 
 def radius_histogram_figure(result):
