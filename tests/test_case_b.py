@@ -142,11 +142,10 @@ def test_report_section(result):
     assert text.startswith("## Case study B")
     for phrase in ("Sensitivity", "branch", "| quantity / claim"):
         assert phrase in text
-    # Links work from OUT/report.md (the section) and from OUT/case-b/report.md (the copy).
-    folder = result.out_dir.name
-    assert f"]({folder}/figure3.png)" in text and f"]({folder}/figure4.png)" in text
-    local = (result.out_dir / "report.md").read_text()
-    assert "](figure3.png)" in local and "](figure4.png)" in local
+    # The section links its figures from its own folder (OUT/case-b/report.md);
+    # the combined OUT/report.md rewrites them (tests/test_report_index.py).
+    assert "](figure3.png)" in text and "](figure4.png)" in text
+    assert (result.out_dir / "report.md").read_text() == text
 
 
 def test_figure4_csv_matches_summary(result):

@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -26,6 +27,9 @@ __all__ = [
     "write_json",
     "checks_table",
     "to_jsonable",
+    "markdown_links",
+    "relink",
+    "portable_command",
 ]
 
 
@@ -47,6 +51,9 @@ class Check:
         Whether ours agrees with the paper within the tolerance.
     note : str
         Why they differ, where they do.
+    reason : str
+        The same in one line, for the summary at the top of the report
+        (set where ``passed`` is False).
     """
 
     claim: str
@@ -55,6 +62,7 @@ class Check:
     tolerance: str
     passed: bool
     note: str = ""
+    reason: str = ""
 
 
 @dataclass
@@ -130,9 +138,51 @@ def save_figure(fig, stem: Path) -> list[Path]:
     stem = Path(stem)
     paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
     fig.savefig(paths[0], dpi=150, bbox_inches="tight")
-    fig.savefig(paths[1], bbox_inches="tight")
+    # No date in the SVG: the same run writes the same file.
+    fig.savefig(paths[1], bbox_inches="tight", metadata={"Date": None})
     plt.close(fig)
     return paths
+
+
+_LINK = re.compile(r"(!?\[[^\]]*\])\(([^)\s]+)\)")
+
+
+def _is_relative(target: str) -> bool:
+    return not (
+        target.startswith(("/", "#", "\\")) or re.match(r"^[A-Za-z][A-Za-z0-9+.-]*:", target)
+    )
+
+
+def markdown_links(text: str, *, images_only: bool = False) -> list[str]:
+    """Targets of the Markdown links (``[..](target)``) and images (``![..](target)``)."""
+    return [m.group(2) for m in _LINK.finditer(text) if not images_only or m.group(1)[0] == "!"]
+
+
+def relink(text: str, prefix: str) -> str:
+    """Markdown with ``prefix`` put before every relative link and image target.
+
+    A case's section links its files relative to its own folder
+    (``figure1.png``); the combined report one folder up needs
+    ``case-a/figure1.png``.  Absolute paths, anchors and URLs are left alone.
+    """
+
+    def sub(m: re.Match) -> str:
+        target = m.group(2)
+        return f"{m.group(1)}({prefix}{target})" if _is_relative(target) else m.group(0)
+
+    return _LINK.sub(sub, text)
+
+
+def portable_command(command: str) -> str:
+    """A recorded command line without the recording machine's folders.
+
+    Absolute paths become their last component (``--out /work/x/seed3`` ->
+    ``--out seed3``): the report says what was run, not where.
+    """
+    return " ".join(
+        Path(tok).name if tok.startswith(("/", "~")) and len(tok) > 1 else tok
+        for tok in command.split()
+    )
 
 
 def _md(text: str) -> str:

@@ -12,9 +12,10 @@ def register(sub) -> None:
         "reproduce",
         help="reproduce the paper's case studies (figures, data, report)",
         description=(
-            "Write each case study's figures (PNG and SVG, with their data as CSV beside them), "
-            "summary.json and a Markdown report comparing with the paper into OUT/<case>/, and "
-            "OUT/report.md for all cases run."
+            "Write each case study's figures (PNG and SVG, with their data as CSV or JSON beside "
+            "them), summary.json and a Markdown report comparing with the paper into OUT/<case>/, "
+            "and OUT/report.md and OUT/summary.json for every case in OUT: running cases one at a "
+            "time into the same OUT accumulates them."
         ),
     )
     parser.add_argument(
@@ -28,16 +29,17 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..studies import reproduce
+    from pathlib import Path
+
+    from ..studies import present_cases, reproduce
 
     results = reproduce(args.cases or None, args.out)
-    failed = 0
     for res in results:
         bad = [c for c in res.checks if not c.passed]
-        failed += len(bad)
         print(
             f"{res.name}: {len(res.checks) - len(bad)}/{len(res.checks)} checks agree "
             f"with the paper -> {res.out_dir}"
         )
-    print(f"report: {results[0].out_dir.parent / 'report.md'}" if results else "nothing run")
+    out = Path(args.out)
+    print(f"report: {out / 'report.md'} (covers {', '.join(present_cases(out))})")
     return 0

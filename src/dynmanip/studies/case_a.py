@@ -60,7 +60,7 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
     tol = PRINTED_ROUNDING + 1e-9
     checks = []
 
-    def close(label, paper, ours, note="", tolerance=tol, tol_text=None):
+    def close(label, paper, ours, note="", tolerance=tol, tol_text=None, reason=""):
         ok = bool(np.all(np.abs(np.asarray(paper) - np.asarray(ours)) <= tolerance))
         checks.append(
             Check(
@@ -70,6 +70,7 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
                 tolerance=tol_text or f"{PRINTED_ROUNDING:g} (printed rounding)",
                 passed=ok,
                 note=note,
+                reason=reason if not ok else "",
             )
         )
 
@@ -85,6 +86,10 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
             "12.569/12.570 cannot both be correctly rounded; their midpoint 12.5695 means "
             f"g = {g_from_G:.4f} m/s^2, not 9.81.  With g = 9.82 we get "
             f"{_vec(r982.terms.G)}."
+        ),
+        reason=(
+            f"the printed G implies g = {g_from_G:.2f} m/s^2; we use 9.81 "
+            f"({abs(CASE_A_PRINTED['G'][0] / t.G[0] - 1):.1%} apart), which changes no conclusion."
         ),
     )
     close("J", CASE_A_PRINTED["J"], t.J)
@@ -112,6 +117,11 @@ def _value_checks(r981: CapabilityAnalysis, r982: CapabilityAnalysis) -> list[Ch
             f"(-{abs(r982.x_grav[1]):.3f}); computing -J M^-1 G from the paper's own printed M, "
             f"J, G gives {_vec(from_paper_G)}.  The paper's x_grav is off by about 0.04 % from "
             "its own G; we do not know which intermediate rounding produced it."
+        ),
+        reason=(
+            f"the printed value implies g = {implied_g:.3f} m/s^2, neither our 9.81 nor the "
+            f"9.82 of the printed G ({abs(CASE_A_PRINTED['x_grav'][1] / r981.x_grav[1] - 1):.2%}"
+            " from ours): an intermediate rounding in the paper."
         ),
     )
     return checks
@@ -296,6 +306,19 @@ The paper's planar three-link arm (lengths 1.0/0.8/0.5 m, masses 4.0/2.0/0.6 kg,
 L = diag(100, 30, 4) N m) at q = [pi/2, -pi/2, -pi/2] with qd = w [1, 1, 1], g = 9.81 m/s^2
 unless stated.  Files: `figure1.png/.svg` (data: `figure1.json`, `figure1_polytope.csv`),
 `figure2.png/.svg` (data: `figure2.csv`), `summary.json`.
+
+![Figure 1: the polytope and the ellipsoids at w = 1](figure1.png)
+
+*Figure 1 (paper's caption): the polytope (light gray) and its ellipsoid (white cut-out),
+corrected for gravity and velocity; superimposed, the ellipsoid corrected for gravity only
+(dark gray).  Circles: the end-effector (black), the polytope's centroid (white), the centre of
+the gravity-only ellipsoid (gray).  Accelerations are drawn at 0.02 m per m/s^2 from the
+end-effector; the top and right axes read them in m/s^2.*
+
+![Figure 2: r*, |x_vel| and |x_grav| against |qd|](figure2.png)
+
+*Figure 2: the acceleration radius r\\* (gray), |x_grav| (light) and |x_vel| (heavy) against
+|qd| for qd = w [1, 1, 1]; the arrow marks w = 1, the state of Figure 1.*
 
 ### The printed values at w = 1
 

@@ -395,9 +395,9 @@ def run(out_dir: Path) -> StudyResult:
         "checks": checks,
     }
     files.append(write_json(out_dir / "summary.json", summary))
-    # The section goes into OUT/report.md, one folder up; the copy here links locally.
-    report = section(data, checks, prefix=f"{out_dir.name}/")
-    (out_dir / "report.md").write_text(section(data, checks))
+    # Links relative to this folder; the combined OUT/report.md rewrites them (relink).
+    report = section(data, checks)
+    (out_dir / "report.md").write_text(report)
     files.append(out_dir / "report.md")
     return StudyResult(
         name="case-b",

@@ -245,6 +245,8 @@ def run(out_dir: Path) -> StudyResult:
     }
     files.append(write_json(out / "summary.json", summary))
     report = _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual)
+    (out / "report.md").write_text(report)
+    files.append(out / "report.md")
     return StudyResult(
         name="velocity-map",
         title="Beyond the paper: the velocity-bias map",
