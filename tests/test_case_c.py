@@ -148,3 +148,42 @@ def test_registered():
     from dynmanip.studies import CASES
 
     assert CASES["case-c"] == "case_c"
+
+
+def test_report_embeds_figures_5_and_6_and_the_gif(result):
+    from _links import assert_links_resolve, assert_no_machine_paths
+
+    text = (result.out_dir / "report.md").read_text()
+    assert text == result.report
+    for name in ("figure5.png", "figure6.png", "lift.gif"):
+        assert f"]({name})" in text
+    assert assert_links_resolve(result.out_dir / "report.md", result.out_dir) == 3
+    assert_no_machine_paths(result.out_dir, result.out_dir)
+    command = json.loads((result.out_dir / "summary.json").read_text())["provenance"]["command"]
+    assert command.startswith("dynmanip lift") and " /" not in command
+
+
+def test_figure5_is_readable_and_its_data_is_beside_it(result):
+    """Two rows of four frames at a page width, not one 2,500 px strip; every point drawn
+    (arm, polytope, attained acceleration, frame scale) in figure5.csv."""
+    from PIL import Image
+
+    with Image.open(result.out_dir / "figure5.png") as im:
+        assert im.width <= 1700 and im.height > 0.8 * im.width
+    with (result.out_dir / "figure5.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert {r["frame"] for r in rows} == {str(k) for k in range(1, 9)}
+    assert {r["item"] for r in rows} == {
+        "arm_point", "end_effector", "polytope_vertex", "x_bias", "xdd",
+    }  # fmt: skip
+    # Every frame's arrow ends inside its drawing: no "(shortened)" arrows any more.
+    lim = float(sum(CHIACCHIO3_LENGTHS)) + 0.4
+    for f in {r["frame"] for r in rows}:
+        fr = [r for r in rows if r["frame"] == f]
+        s = float(fr[0]["scale"])
+        ee = next(
+            np.array([float(r["x"]), float(r["y"])]) for r in fr if r["item"] == "end_effector"
+        )
+        drawn = [ee + s * np.array([float(r["x"]), float(r["y"])]) for r in fr
+                 if r["item"] in ("polytope_vertex", "xdd")]  # fmt: skip
+        assert np.abs(drawn).max() <= lim

@@ -17,7 +17,7 @@ saves a file: :func:`dynmanip.report.save_figure` saves a figure beside its data
   :func:`velocity_figure`.
 """
 
-from ._lift import animate_lift, figure5, lift_scale
+from ._lift import animate_lift, figure5, frame_scale, lift_frame_scales, lift_scale
 from ._paper import (
     figure1,
     figure2,
@@ -63,6 +63,8 @@ __all__ = [
     "figure4",
     "figure5",
     "figure6",
+    "frame_scale",
+    "lift_frame_scales",
     "lift_scale",
     "new_axes",
     "plot_arm",

@@ -2,13 +2,25 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
-from ._primitives import plot_arm, plot_point, plot_polytope, plot_vector
+from ._primitives import POLYTOPE_FACE, plot_arm, plot_point, plot_polytope, plot_vector
 
-__all__ = ["MAX_ARROW", "animate_lift", "figure5", "lift_scale"]
+__all__ = [
+    "FRAME_MARGIN",
+    "animate_lift",
+    "figure5",
+    "frame_scale",
+    "lift_frame_scales",
+    "lift_scale",
+    "nice_length",
+]
+
+FRAME_MARGIN = 0.1
+"""Share of a workspace panel's half-width kept clear at its edges."""
 
 
 def lift_scale(polytopes, idx) -> float:
@@ -17,33 +29,178 @@ def lift_scale(polytopes, idx) -> float:
     Set by the median of the extents of ``polytopes[i]`` for ``i`` in
     ``idx``, not by their maximum or the acceleration vectors: at the kick
     both are tens of times larger than elsewhere, and a common scale set by
-    them would shrink the other polytopes to dots.  Vectors longer than
-    :data:`MAX_ARROW` are drawn shortened and labelled.
+    them would shrink the other polytopes to dots.  Frames that would not fit
+    at this scale are drawn smaller (:func:`frame_scale`).
     """
     ext = np.array([float(np.abs(polytopes[i].vertices).max()) for i in idx])
     return 1.2 / max(float(np.percentile(ext, 50)), 1e-9)
 
 
-MAX_ARROW = 1.0
-"""Longest acceleration arrow drawn in the workspace panels, m of drawing."""
+def frame_scale(polytope, x, xdd, base_scale: float, half_width: float) -> float:
+    """The drawing scale of one workspace panel, m per m/s^2.
+
+    ``base_scale``, or less where needed so that the polytope and the attained
+    acceleration ``xdd``, drawn at ``x + scale * a``, stay inside the panel
+    ``[-half_width, half_width]^2`` less :data:`FRAME_MARGIN`.  The arrow to
+    ``xdd`` is then never shortened and always ends inside the drawn polytope.
+    """
+    x = np.asarray(x, dtype=float)
+    pts = np.vstack([polytope.vertices, np.asarray(xdd, dtype=float)])
+    bound = half_width * (1.0 - FRAME_MARGIN)
+    s = float(base_scale)
+    for j in range(2):
+        p = pts[:, j]
+        room_hi, room_lo = bound - x[j], -bound - x[j]
+        if np.any(p > 0):
+            s = min(s, room_hi / float(p.max()))
+        if np.any(p < 0):
+            s = min(s, room_lo / float(p.min()))
+    return max(s, 1e-6 * base_scale)
 
 
-def _arrow(xdd, scale: float) -> tuple[np.ndarray, bool]:
-    v = scale * np.asarray(xdd)
-    length = float(np.linalg.norm(v))
-    if length > MAX_ARROW:
-        return v * (MAX_ARROW / length), True
-    return v, False
+def lift_frame_scales(tr, an, idx, *, reach: float) -> np.ndarray:
+    """:func:`frame_scale` of each sample in ``idx`` for panels of half-width reach + 0.4 m."""
+    base = lift_scale(an.polytopes, idx)
+    return np.array(
+        [frame_scale(an.polytopes[i], tr.x[i], tr.xdd[i], base, reach + 0.4) for i in idx]
+    )
 
 
-def figure5(tr, an, frames, arm, *, reach: float, payload: float):
+def nice_length(target: float) -> float:
+    """The largest of 1, 2, 5 x 10^k not above ``target`` (for scale bars)."""
+    if not target > 0:
+        return 1.0
+    e = 10.0 ** math.floor(math.log10(target))
+    return max(m * e for m in (1.0, 2.0, 5.0) if m * e <= target * (1 + 1e-12))
+
+
+def _scale_bar(ax, scale: float, lim: float, avoid, *, fontsize: float = 8) -> float:
+    """A bar of a round number of m/s^2 in the corner farthest from ``avoid`` (points
+    already drawn); returns its length in m/s^2."""
+    length = nice_length(0.9 / scale)
+    w = length * scale
+    corners = [(sx, sy) for sy in (-1, 1) for sx in (1, -1)]
+
+    def clearance(corner):
+        sx, sy = corner
+        box = np.array([[sx * 0.93 * lim - (w if sx > 0 else -w) / 2, sy * 0.8 * lim]])
+        return float(np.min(np.linalg.norm(np.asarray(avoid) - box, axis=1)))
+
+    sx, sy = max(corners, key=clearance)
+    x1 = sx * 0.93 * lim
+    x0 = x1 - sx * w
+    y = sy * 0.86 * lim
+    ax.plot([x0, x1], [y, y], color="k", lw=2.0, solid_capstyle="butt", zorder=9)
+    ax.text(
+        x1, y + (0.06 if sy < 0 else -0.06) * lim, f"{length:g} m/s$^2$",
+        ha="right" if sx > 0 else "left", va="bottom" if sy < 0 else "top",
+        fontsize=fontsize, zorder=9,
+    )  # fmt: skip
+    return length
+
+
+def _legend_handles():
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    def dot(face, label, size=7, marker="o"):
+        return Line2D(
+            [], [], ls="none", marker=marker, markersize=size, markerfacecolor=face,
+            markeredgecolor="k", label=label,
+        )  # fmt: skip
+
+    return [
+        Patch(facecolor=POLYTOPE_FACE, edgecolor="0.3", label="acceleration polytope"),
+        Line2D(
+            [],
+            [],
+            color="k",
+            lw=1.6,
+            marker=">",
+            markevery=[1],
+            markersize=5,
+            label="attained acceleration ẍ (arrow, line)",
+        ),  # fmt: skip
+        Line2D([], [], color="0.6", lw=1.0, label="end-effector path so far"),
+        dot("k", "end-effector", 6),
+        dot("k", "base", 5, "s"),
+        dot("white", "ẍ = 0 (close-ups)", 6),
+        dot("0.45", "polytope centre ẍ_bias", 5),
+        dot("k", "attained ẍ", 4),
+    ]
+
+
+def _workspace_panel(ax, tr, an, i, label, arm, scale, lim):
+    x = tr.x[i]
+    ax.set_aspect("equal")
+    ax.plot(tr.x[: i + 1, 0], tr.x[: i + 1, 1], color="0.6", lw=1.0, zorder=1)
+    pts = arm(tr.q[i])
+    plot_arm(pts, ax, linewidth=2.5, zorder=2)
+    # Over the arm but translucent: a thin polytope along a link stays visible, so does the link.
+    plot_polytope(an.polytopes[i], ax, origin=x, scale=scale, alpha=0.75, zorder=4)
+    ax.plot([0], [0], "s", color="k", markersize=5, zorder=6)
+    plot_vector(x, scale * tr.xdd[i], ax, color="k", lw=1.6, zorder=7)
+    plot_point(x, ax, size=6, zorder=8)
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    drawn = np.vstack([pts, x + scale * an.polytopes[i].vertices, x + scale * tr.xdd[i]])
+    _scale_bar(ax, scale, lim, np.vstack([drawn, tr.x[: i + 1]]))
+    head = f"t = {tr.t[i]:.2f} s" + (f": {label}" if label else "")
+    ax.set_title(f"{head}\n|ẍ| = {np.linalg.norm(tr.xdd[i]):.3g} m/s$^2$", fontsize=9)
+    for patch in ax.patches:
+        patch.set_clip_on(True)
+
+
+def _closeup_panel(ax, tr, an, i):
+    ax.set_aspect("equal")
+    P = an.polytopes[i]
+    a = tr.xdd[i]
+    plot_polytope(P, ax, zorder=2)
+    ax.plot([0.0, a[0]], [0.0, a[1]], color="k", lw=1.2, zorder=6)
+    ax.plot([a[0]], [a[1]], "o", color="k", markersize=4, zorder=7)
+    plot_point(np.zeros(2), ax, size=6, facecolor="white", zorder=8)
+    plot_point(P.center, ax, size=5, facecolor="0.45", edgecolor="k")
+    pts = np.vstack([P.vertices, a])
+    size = float(np.ptp(P.vertices, axis=0).max())
+    near = np.linalg.norm(P.center) < 2.0 * size
+    if near:  # zero acceleration is near: show it
+        pts = np.vstack([pts, [[0.0, 0.0]]])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    c, half = 0.5 * (lo + hi), 0.6 * float(np.max(hi - lo)) + 1e-9
+    ax.set_xlim(c[0] - half, c[0] + half)
+    ax.set_ylim(c[1] - half, c[1] + half)
+    ax.tick_params(labelsize=7.5)
+    ax.set_xlabel("ẍ$_1$ (m/s$^2$)", fontsize=8, labelpad=1)
+    if not near:  # point at where zero acceleration lies, and say how far
+        u = -c / np.linalg.norm(c)
+        t = half / float(np.max(np.abs(u)))
+        tip, tail = c + 0.95 * t * u, c + 0.62 * t * u
+        ax.annotate(
+            "", xy=tuple(tip), xytext=tuple(tail),
+            arrowprops={"arrowstyle": "-|>", "color": "0.25", "lw": 1.2}, zorder=9,
+        )  # fmt: skip
+        ax.text(
+            0.5, 0.97 if u[1] < 0 else 0.03,
+            f"ẍ = 0: {np.linalg.norm(P.center):.0f} m/s$^2$ away (arrow)",
+            transform=ax.transAxes, ha="center", va="top" if u[1] < 0 else "bottom",
+            fontsize=7.5, color="0.25",
+        )  # fmt: skip
+
+
+def figure5(tr, an, frames, arm, *, reach: float, payload: float, columns: int = 4):
     """Figure 5: frames of the lift with the polytope and the attained acceleration.
 
-    Upper row: the arm at each frame's time, its acceleration polytope
-    (gray) drawn at the end-effector and the attained acceleration as a
-    vector from the end-effector, at a common scale.  Lower row: close-ups
-    of each polytope in acceleration coordinates (m/s^2), with the attained
-    acceleration, x_bias (the polytope's centre) and zero acceleration.
+    The frames are laid out ``columns`` to a row, each as two panels.  Above:
+    the arm at that time, the path of the end-effector so far, the acceleration
+    polytope (gray) drawn at the end-effector and the attained acceleration as
+    an arrow from the end-effector to its point in the polytope.  Each panel has
+    a scale bar: the scale is common (:func:`lift_scale`) except where the polytope
+    or the arrow would leave the panel, and is then reduced just enough
+    (:func:`frame_scale`).  Below: a close-up of the polytope in acceleration
+    coordinates, with the attained acceleration, the polytope's centre x_bias
+    and zero acceleration (or an arrow toward it where it lies far outside).
 
     Parameters
     ----------
@@ -59,6 +216,8 @@ def figure5(tr, an, frames, arm, *, reach: float, payload: float):
         The arm's reach in m (the panels show +- reach + 0.4).
     payload : float
         In kg, for the title.
+    columns : int
+        Frames per row.
 
     Returns
     -------
@@ -67,109 +226,90 @@ def figure5(tr, an, frames, arm, *, reach: float, payload: float):
     import matplotlib.pyplot as plt
 
     idx = [i for i, _ in frames]
-    scale = lift_scale(an.polytopes, idx)
+    scales = lift_frame_scales(tr, an, idx, reach=reach)
     k = len(idx)
-    fig, axes = plt.subplots(2, k, figsize=(2.1 * k, 5.2), gridspec_kw={"height_ratios": [1.4, 1]})
-    for col, (i, label) in enumerate(frames):
-        ax = axes[0, col]
-        ax.set_aspect("equal")
-        pts = arm(tr.q[i])
-        x = tr.x[i]
-        plot_arm(pts, ax, linewidth=2.5)
-        plot_polytope(an.polytopes[i], ax, origin=x, scale=scale, alpha=0.85, zorder=4)
-        plot_point(x, ax, size=6, zorder=8)
-        arrow, short = _arrow(tr.xdd[i], scale)
-        plot_vector(x, arrow, ax, color="k", lw=1.4)
-        if short:
-            end = x + arrow
-            ax.annotate(
-                f"{np.linalg.norm(tr.xdd[i]):.0f} m/s$^2$\n(shortened)",
-                xy=tuple(end),
-                xytext=(3, 3),
-                textcoords="offset points",
-                fontsize=6,
-            )
-        lim = reach + 0.4
-        ax.set_xlim(-lim, lim)
-        ax.set_ylim(-lim, lim)
-        ax.set_xticks([])
-        ax.set_yticks([])
-        ax.set_title(f"t = {tr.t[i]:.2f} s" + (f"\n{label}" if label else "\n"), fontsize=8)
-        ax.plot([0], [0], "s", color="k", markersize=5)
-        for patch in ax.patches:
-            patch.set_clip_on(True)
-
-        close = axes[1, col]
-        close.set_aspect("equal")
-        P = an.polytopes[i]
-        plot_polytope(P, close, zorder=2)
-        a = tr.xdd[i]
-        close.plot([0.0, a[0]], [0.0, a[1]], color="k", lw=1.2, zorder=6)
-        close.plot([a[0]], [a[1]], "o", color="k", markersize=3, zorder=7)
-        plot_point(np.zeros(2), close, size=4, facecolor="white")
-        plot_point(P.center, close, size=3, facecolor="0.3", edgecolor="0.3")
-        pts = np.vstack([P.vertices, a])
-        size = float(np.ptp(P.vertices, axis=0).max())
-        if np.linalg.norm(P.center) < 2.0 * size:  # zero acceleration is near: show it
-            pts = np.vstack([pts, [[0.0, 0.0]]])
-        else:
-            close.text(
-                0.02, 0.02, "0 off panel", transform=close.transAxes, fontsize=6, color="0.3"
-            )
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        c, half = 0.5 * (lo + hi), 0.55 * float(np.max(hi - lo)) + 1e-9
-        close.set_xlim(c[0] - half, c[0] + half)
-        close.set_ylim(c[1] - half, c[1] + half)
-        close.tick_params(labelsize=6)
-    axes[1, 0].set_ylabel("close-up, m/s$^2$", fontsize=8)
-    fig.suptitle(
-        f"Raising a {payload:g} kg payload: polytope (gray) and attained "
-        f"acceleration (arrow); upper row drawn at {scale * 100:.2g} cm per m/s$^2$, "
-        f"base at the square",
-        fontsize=10,
+    cols = min(columns, k)
+    rows = -(-k // cols)
+    height = 4.9 * rows + 1.9
+    fig = plt.figure(figsize=(2.6 * cols, height))
+    outer = fig.add_gridspec(
+        rows, 1, hspace=0.2, left=0.07, right=0.98, top=1 - 1.0 / height, bottom=1.0 / height
     )
-    fig.tight_layout()
+    lim = reach + 0.4
+    for n, ((i, label), s) in enumerate(zip(frames, scales)):
+        r, c = divmod(n, cols)
+        inner = outer[r].subgridspec(2, cols, height_ratios=[1.1, 1.0], hspace=0.12, wspace=0.3)
+        _workspace_panel(fig.add_subplot(inner[0, c]), tr, an, i, label, arm, s, lim)
+        close = fig.add_subplot(inner[1, c])
+        _closeup_panel(close, tr, an, i)
+        if c == 0:
+            close.set_ylabel("ẍ$_2$ (m/s$^2$)", fontsize=8)
+    fig.legend(
+        handles=_legend_handles(), loc="lower center", ncol=4, fontsize=8.5, frameon=False,
+        bbox_to_anchor=(0.5, 0.1 / height),
+    )  # fmt: skip
+    fig.suptitle(
+        f"Fig. 5: raising a {payload:g} kg payload to the unstable equilibrium.  Upper panels: "
+        "the arm, its acceleration polytope drawn at the end-effector\nand the attained "
+        "acceleration; the bar gives each panel's scale (smaller where the polytope would "
+        "leave the panel).  Lower panels: close-ups, m/s$^2$.",
+        fontsize=9.5,
+        y=1 - 0.15 / height,
+        va="top",
+    )
     return fig
 
 
 def animate_lift(tr, an, arm, path, *, reach: float, frames: int = 80, fps: int = 16) -> Path:
     """Write a GIF of the lift with the polytope and acceleration vector moving with the arm.
 
-    Arguments as for :func:`figure5`; ``path`` is the GIF file.  Returns the path.
+    Arguments as for :func:`figure5`; ``path`` is the GIF file.  Each frame is
+    drawn at its :func:`frame_scale` with a scale bar, so the arrow always
+    ends in the polytope.  Returns the path.
     """
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
     from matplotlib.patches import Polygon
 
     idx = np.unique(np.linspace(0, len(tr) - 1, frames).round().astype(int))
-    scale = lift_scale(an.polytopes, range(len(tr)))
-    reach = reach + 0.4
-    fig, ax = plt.subplots(figsize=(4.0, 4.0), dpi=72)
+    base = lift_scale(an.polytopes, range(len(tr)))
+    lim = reach + 0.4
+    fig, ax = plt.subplots(figsize=(4.0, 4.0), dpi=80)
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.02, top=0.98)
     ax.set_aspect("equal")
-    ax.set_xlim(-reach, reach)
-    ax.set_ylim(-reach, reach)
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
     ax.set_xticks([])
     ax.set_yticks([])
-    (path_line,) = ax.plot([], [], color="0.75", lw=0.8)
+    (path_line,) = ax.plot([], [], color="0.6", lw=0.8)
     poly = Polygon(np.zeros((3, 2)), closed=True, facecolor="0.82", edgecolor="0.3", zorder=2)
     ax.add_patch(poly)
     (links,) = ax.plot([], [], "-o", color="k", lw=2.5, markersize=4, mfc="white", zorder=4)
     (vec,) = ax.plot([], [], color="k", lw=1.4, zorder=5)
     (tip,) = ax.plot([], [], "o", color="k", markersize=5, zorder=6)
-    label = ax.text(0.03, 0.95, "", transform=ax.transAxes, fontsize=9, va="top")
+    ax.plot([0], [0], "s", color="k", markersize=5)
+    label = ax.text(0.03, 0.97, "", transform=ax.transAxes, fontsize=10, va="top")
+    (bar,) = ax.plot([], [], color="k", lw=2.0, solid_capstyle="butt")
+    bar_text = ax.text(0, -lim * 0.8, "", ha="center", va="bottom", fontsize=9)
 
     def draw(f):
         i = int(idx[f])
         pts = arm(tr.q[i])
         x = tr.x[i]
-        poly.set_xy(x + scale * an.polytopes[i].vertices)
+        s = frame_scale(an.polytopes[i], x, tr.xdd[i], base, lim)
+        poly.set_xy(x + s * an.polytopes[i].vertices)
         links.set_data(pts[:, 0], pts[:, 1])
-        end = x + _arrow(tr.xdd[i], scale)[0]
+        end = x + s * tr.xdd[i]
         vec.set_data([x[0], end[0]], [x[1], end[1]])
         tip.set_data([x[0]], [x[1]])
         path_line.set_data(tr.x[: i + 1, 0], tr.x[: i + 1, 1])
-        label.set_text(f"t = {tr.t[i]:.2f} s")
-        return poly, links, vec, tip, path_line, label
+        label.set_text(f"t = {tr.t[i]:.2f} s\n|ẍ| = {np.linalg.norm(tr.xdd[i]):.3g} m/s²")
+        length = nice_length(0.9 / s)
+        x1 = lim * 0.93
+        bar.set_data([x1 - length * s, x1], [-lim * 0.86, -lim * 0.86])
+        bar_text.set_position((x1 - 0.5 * length * s, -lim * 0.8))
+        bar_text.set_text(f"{length:g} m/s²")
+        return poly, links, vec, tip, path_line, label, bar, bar_text
 
     anim = FuncAnimation(fig, draw, frames=len(idx), blit=False)
     anim.save(str(path), writer=PillowWriter(fps=fps))

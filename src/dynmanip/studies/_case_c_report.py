@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..report import Check, checks_table
+from ..report import Check, checks_table, portable_command
 from ..robot import wrap_angle
 from ..simulation import energy_scale
 from .paper import CASE_C_TIMES
@@ -152,6 +152,13 @@ def comparison(study, ev: dict) -> list[Check]:
             ),
             tolerance="ratio >= 3 and attained xdd upward within 30 deg of vertical",
             passed=bool(share >= 3 and up),
+            reason=(
+                f"the kick is due to x_vel (ratio {share:.0f}) but our learned swing throws the "
+                f"payload diagonally: the attained acceleration points "
+                f"{kick['xdd_angle_from_vertical_deg']:.0f} deg from vertical, not within 30."
+                if share >= 3
+                else f"|x_vel| is only {share:.1f} times |x_grav| at the kick."
+            ),
         )
     )
     tf = ev["transfer"]
@@ -242,7 +249,7 @@ def section(study, ev: dict, checks: list[Check], prov: dict) -> str:
         f"hanging straight down to straight up under the shipped switching-PD policy "
         f"(`dynmanip/data/{POLICY_RESOURCE}`), simulated for {study.task.duration:g} s with RK4 "
         f"at dt = {study.task.dt * 1e3:g} ms and torques saturated at 100/30/4 N m.  The policy "
-        f"was learned from scratch by `{prov.get('command', '?')}` "
+        f"was learned from scratch by `{portable_command(str(prov.get('command', '?')))}` "
         f"({prov.get('method', '?')}, {prov.get('evaluations', '?')} rollouts, seed "
         f"{prov.get('seed', '?')}, {prov.get('wall_time_s', '?')} s); its switch time is "
         f"t = {study.policy.t_switch:.3f} s.",
@@ -252,9 +259,27 @@ def section(study, ev: dict, checks: list[Check], prov: dict) -> str:
         f"{math.degrees(s.max_angle_error):.2f} deg, largest speed {s.max_speed:.3f} rad/s in "
         f"the window; upright to the end from t = {_fmt(s.time_upright)} s).",
         "",
-        "Files: `figure5.png` (frames with polytope and attained acceleration; close-ups below), "
-        "`figure6.png` ((a) r*, |x_grav|, |x_vel|; (b) energies), `lift.gif`, `trajectory.csv` "
-        "(every 1 ms step), `summary.json`.",
+        "Files: `figure5.png/.svg` (data: `figure5.csv`), `figure6.png/.svg` and `lift.gif` "
+        "(data: `trajectory.csv`, every 1 ms step), `summary.json`.",
+        "",
+        "![Figure 5: frames of the lift with the polytope and the attained acceleration]"
+        "(figure5.png)",
+        "",
+        "*Figure 5 (paper's caption): raising a 6.5 kg payload to the unstable equilibrium.  The "
+        "acceleration attained at each frame is an arrow from the end-effector to a point within "
+        "the acceleration polytope (gray); close-ups of the polytope are below each frame.  Each "
+        "upper panel has its own scale bar: the scale is common except where the polytope, "
+        "displaced by x_vel, would leave the panel (the kick, the stretched-out singularity), "
+        "and is then reduced just enough.  In a close-up where zero acceleration lies far "
+        "outside, an arrow points toward it.*",
+        "",
+        "![Figure 6: acceleration and energy against time](figure6.png)",
+        "",
+        "*Figure 6: (a) the acceleration radius r\\* (gray, barely visible: zero almost "
+        "throughout), |x_grav| (light) and |x_vel| (heavy); the dashed line marks the kick.  "
+        "(b) Potential, kinetic and total energy relative to t = 0, and the actuator work.*",
+        "",
+        "![The lift, animated](lift.gif)",
         "",
         "### Comparison with the paper's account",
         "",

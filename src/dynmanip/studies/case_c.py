@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from ..lift import LiftTask, SuccessReport, SwitchingPDPolicy, lift_cost, lift_success, rollout
-from ..plotting import animate_lift, figure5, figure6
-from ..report import StudyResult, save_figure, write_csv, write_json
+from ..plotting import animate_lift, figure5, figure6, lift_frame_scales
+from ..report import StudyResult, portable_command, save_figure, write_csv, write_json
 from ..robot import PlanarChain, load_robot, wrap_angle
 from ..simulation import Trajectory, TrajectoryAnalysis, analyze_trajectory
 from ._case_c_report import CSV_COLUMNS, POLICY_RESOURCE, comparison, csv_columns, section
@@ -274,7 +274,7 @@ def frames(study: LiftStudy, ev: dict, count: int = 8) -> list[tuple[int, str]]:
     The paper's features first (its first frame time 0.05 s, all actuators at
     their limits, the low-velocity posture, the start of the downward
     acceleration, the nearest singularity, the kick), at least 0.1 s apart,
-    then evenly spaced frames from the kick to the end.
+    then evenly spaced frames up to the time the arm is upright, and the end.
     """
     t = study.trajectory.t
     keys = [(0.05, "")]
@@ -297,10 +297,46 @@ def frames(study: LiftStudy, ev: dict, count: int = 8) -> list[tuple[int, str]]:
             continue
         picked.append((time_, label))
     picked = picked[:count]
-    last = picked[-1][0]
+    last, end = picked[-1][0], float(t[-1])
     rest = count - len(picked)
-    picked += [(float(x), "") for x in np.linspace(last, float(t[-1]), rest + 1)[1:]]
+    # The rest up to the time the arm is upright (the transfer phase), and the end.
+    up = study.success.time_upright
+    if rest >= 2 and up is not None and last < up < end:
+        picked += [(float(x), "") for x in np.linspace(last, up, rest)[1:]]
+        picked[-1] = (picked[-1][0], "upright")
+        picked.append((end, "end"))
+    else:
+        picked += [(float(x), "") for x in np.linspace(last, end, rest + 1)[1:]]
     return [(int(np.argmin(np.abs(t - time_))), label) for time_, label in picked]
+
+
+def _figure5_columns(study: LiftStudy, shown: list[tuple[int, str]], reach: float) -> dict:
+    """Everything Figure 5 draws, one row per point (long format).
+
+    ``item`` is ``arm_point`` (m), ``end_effector`` (m), ``polytope_vertex``,
+    ``x_bias`` or ``xdd`` (m/s^2); ``scale`` is the frame's drawing scale in
+    m per m/s^2 (a point ``a`` is drawn at ``end_effector + scale * a``).
+    """
+    tr, an, robot = study.trajectory, study.analysis, study.robot
+    idx = [i for i, _ in shown]
+    scales = lift_frame_scales(tr, an, idx, reach=reach)
+    cols: dict[str, list] = {
+        k: [] for k in ("frame", "t", "label", "scale", "item", "index", "x", "y", "unit")
+    }
+
+    def add(frame, i, label, scale, item, pts, unit):
+        for k, p in enumerate(np.atleast_2d(pts)):
+            for key, val in zip(cols, (frame, float(tr.t[i]), label, float(scale), item, k,
+                                       float(p[0]), float(p[1]), unit)):  # fmt: skip
+                cols[key].append(val)
+
+    for f, ((i, label), s) in enumerate(zip(shown, scales)):
+        add(f + 1, i, label, s, "arm_point", robot.link_points(tr.q[i])[:, :2], "m")
+        add(f + 1, i, label, s, "end_effector", tr.x[i], "m")
+        add(f + 1, i, label, s, "polytope_vertex", an.polytopes[i].vertices, "m/s^2")
+        add(f + 1, i, label, s, "x_bias", an.polytopes[i].center, "m/s^2")
+        add(f + 1, i, label, s, "xdd", tr.xdd[i], "m/s^2")
+    return cols
 
 
 def run(out_dir: Path) -> StudyResult:
@@ -317,12 +353,16 @@ def run(out_dir: Path) -> StudyResult:
 
     reach = float(np.sum(robot.lengths))
     files = []
-    fig5 = figure5(tr, an, frames(study, ev), arm, reach=reach, payload=robot.payload)
+    shown = frames(study, ev)
+    fig5 = figure5(tr, an, shown, arm, reach=reach, payload=robot.payload)
     files += save_figure(fig5, out_dir / "figure5")
+    files.append(write_csv(out_dir / "figure5.csv", _figure5_columns(study, shown, reach)))
     files += save_figure(figure6(tr, an, kick_t=ev["kick"]["t"]), out_dir / "figure6")
     files.append(animate_lift(tr, an, arm, out_dir / "lift.gif", reach=reach))
     files.append(write_csv(out_dir / "trajectory.csv", csv_columns(study)))
     prov = dict(study.policy.metadata.get("learning", {}))
+    if "command" in prov:  # what was run, not on which machine's folders
+        prov["command"] = portable_command(str(prov["command"]))
     summary = {
         "success": study.success.success,
         "criterion": study.task.describe()["success"],
