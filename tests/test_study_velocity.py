@@ -20,8 +20,14 @@ def test_registered_after_the_paper_cases():
     assert names.index("velocity-map") > names.index("case-a")
 
 
-def test_run_writes_figures_data_and_report(tmp_path):
-    res = study.run(tmp_path)
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("velocity-map")
+    return out, study.run(out)
+
+
+def test_run_writes_figures_data_and_report(run):
+    tmp_path, res = run
     assert res.name == "velocity-map"
     assert res.report.startswith("## Beyond the paper: the velocity-bias map")
     for stem in ("velocity_bias_set", "robust_radius_case_a", "robust_radius_case_c"):
@@ -44,3 +50,12 @@ def test_run_writes_figures_data_and_report(tmp_path):
     # every table row has the five columns (no stray '|' inside a cell)
     rows = [ln for ln in res.report.splitlines() if ln.startswith("| ")]
     assert all(ln.count("|") == 6 for ln in rows), rows
+
+
+def test_report_links_resolve_and_name_no_machine(run):
+    from _links import assert_links_resolve, assert_no_machine_paths
+
+    tmp_path, res = run
+    assert (tmp_path / "report.md").read_text() == res.report
+    assert assert_links_resolve(tmp_path / "report.md", tmp_path) == 3
+    assert_no_machine_paths(tmp_path, tmp_path)

@@ -18,7 +18,15 @@ from ..velocity_map import (
     x_vel_from_hessians,
 )
 from ..zonotope import zonotope
-from ._primitives import new_axes, plot_arm, plot_point, plot_polytope, plot_vector
+from ._primitives import (
+    ACCELERATION_LABELS,
+    WORKSPACE_LABELS,
+    new_axes,
+    plot_arm,
+    plot_point,
+    plot_polytope,
+    plot_vector,
+)
 
 __all__ = [
     "bias_set_study_figure",
@@ -66,7 +74,9 @@ def plot_velocity_bias_set(
     from matplotlib.patches import Polygon
 
     m = bias_set.dim
-    ax = new_axes(m) if ax is None else ax
+    if ax is None:
+        ax = new_axes(m, labels=ACCELERATION_LABELS if origin is None and scale == 1.0
+                      else WORKSPACE_LABELS)  # fmt: skip
     pts = bias_set.boundary * scale
     if origin is not None:
         pts = pts + check_vector("origin", origin, m)
@@ -106,6 +116,7 @@ def plot_velocity_manipulability(
     arm_points: ArrayLike | None = None,
     qd: ArrayLike | None = None,
     num: int = 720,
+    set_alpha: float = 0.35,
 ):
     """The "velocity manipulability" picture at one configuration and speed.
 
@@ -134,6 +145,10 @@ def plot_velocity_manipulability(
         Also draw the polytope at this joint velocity (outline) and its centre.
     num : int
         Resolution of the curved boundaries.
+    set_alpha : float
+        Opacity of the red set of reachable centres.
+
+    Every element carries a legend label.
 
     Returns
     -------
@@ -142,7 +157,9 @@ def plot_velocity_manipulability(
     from matplotlib.patches import Circle, Polygon
 
     m = analysis.polytope.dim
-    ax = new_axes(m) if ax is None else ax
+    if ax is None:
+        labels = WORKSPACE_LABELS if arm_points is not None or scale != 1.0 else None
+        ax = new_axes(m, labels=labels or ACCELERATION_LABELS)
     if origin is None:
         origin = analysis.x if arm_points is not None else np.zeros(m)
     o = check_vector("origin", origin, m)
@@ -178,26 +195,39 @@ def plot_velocity_manipulability(
         r = rob.radius(speed)
         if r > 0:
             ax.add_patch(
-                Circle(tuple(o), scale * r, fill=False, ls=":", color="k", lw=1.2, zorder=4)
-            )
+                Circle(
+                    tuple(o), scale * r, fill=False, ls=":", color="k", lw=1.2, zorder=4,
+                    label=f"robust ball: radius r*(q, {speed:.3g}) = {r:.3g} m/s²",
+                )
+            )  # fmt: skip
     plot_velocity_bias_set(
         S,
         ax,
         origin=o + scale * analysis.x_grav,
         scale=scale,
-        label=f"centre reachable, |qd| <= {speed:.3g}",
+        alpha=set_alpha,
+        label=f"centre reachable with |qd| <= {speed:.3g}",
     )
     if qd is not None and m == 2:
-        xv = x_vel_from_hessians(analysis.H, check_vector("qd", qd, analysis.H.shape[1]))
+        qd = check_vector("qd", qd, analysis.H.shape[1])
+        xv = x_vel_from_hessians(analysis.H, qd)
         Pq = zonotope(P0.generators, P0.center + xv)
+        name = "[" + ", ".join(f"{v:g}" for v in qd) + "]"
         plot_polytope(
-            Pq, ax, origin=o, scale=scale, facecolor="none", edgecolor="tab:blue", zorder=5
-        )
-        plot_point(o + scale * Pq.center, ax, facecolor="white", edgecolor="tab:blue", size=6)
+            Pq, ax, origin=o, scale=scale, facecolor="none", edgecolor="tab:blue", zorder=5,
+            label=f"polytope at qd = {name}",
+        )  # fmt: skip
+        plot_point(
+            o + scale * Pq.center, ax, facecolor="white", edgecolor="tab:blue", size=6,
+            label=f"its centre (qd = {name})",
+        )  # fmt: skip
     if arm_points is not None:  # on top, so the polytopes do not hide it
         plot_arm(np.asarray(arm_points, dtype=float)[:, :m], ax, zorder=4.5)
-    plot_point(o, ax, facecolor="k", size=6, zorder=9)
-    plot_point(o + scale * analysis.x_grav, ax, facecolor="0.5", edgecolor="k", size=5)
+    plot_point(o, ax, facecolor="k", size=6, zorder=9, label="zero acceleration (end-effector)")
+    plot_point(
+        o + scale * analysis.x_grav, ax, facecolor="0.5", edgecolor="k", size=5,
+        label="centre at rest (x_grav)",
+    )  # fmt: skip
     return ax
 
 
@@ -310,53 +340,109 @@ def velocity_figure(va: VelocityAnalysis, speed: float):
 def bias_set_study_figure(va: VelocityAnalysis, arm_points, speed: float, paper_beta: float):
     """The velocity-map study's first figure, at case A's configuration.
 
-    (a) The paper's Fig. 1 view at ``|qd| <= speed``, (b) acceleration
-    coordinates at the safe speed, (c) the unit-speed velocity-bias set with
-    the tight beta and the paper's empirical beta.  Returns the figure.
+    (a) The paper's Fig. 1 view at ``|qd| <= speed``, with a zoom on the set of
+    places the polytope's centre can be moved to; (b) acceleration coordinates
+    at the safe speed; (c) the unit-speed velocity-bias set with the tight beta
+    and the paper's empirical beta.  One legend for all panels.  Returns the
+    figure.
     """
     import matplotlib.pyplot as plt
 
     rob, b = va.robustness, va.map.beta
     n = va.H.shape[1]
-    fig = plt.figure(figsize=(17, 6))
-    grid = fig.add_gridspec(1, 3, width_ratios=[1.1, 1.0, 0.9], wspace=0.28)
+    fig = plt.figure(figsize=(11, 8.6))
+    grid = fig.add_gridspec(
+        2, 2, width_ratios=[1.25, 1.0], height_ratios=[0.8, 1.0], hspace=0.25, wspace=0.22,
+        left=0.07, right=0.98, top=0.95, bottom=0.05,
+    )  # fmt: skip
+    scale = 0.01
 
-    ax = fig.add_subplot(grid[0])
+    ax = fig.add_subplot(grid[0, 0])
     ax.set_aspect("equal")
     plot_velocity_manipulability(
-        va, speed, ax, arm_points=arm_points, scale=0.01, qd=np.ones(n), num=360
+        va, speed, ax, arm_points=arm_points, scale=scale, qd=np.ones(n), num=360, set_alpha=0.8
     )
-    ax.set_title(f"(a) at the end-effector, |qd| <= {speed:.3g} rad/s (= |[1, 1, 1]|)")
-    ax.set_xlabel("x (m); accelerations drawn at 0.01 m per m/s$^2$")
+    ax.set_title(f"(a) at the end-effector, |qd| <= {speed:.3g} rad/s (= |[1, 1, 1]|)", fontsize=10)
+    ax.set_xlabel(f"x (m); accelerations drawn at {scale:g} m per m/s$^2$")
     ax.set_ylabel("y (m)")
+    ax.set_xlim(-0.08, 2.25)
+    ax.set_ylim(-0.08, 1.1)
+    # The reachable centres span a few m/s^2: a zoom around them, at 10x.
+    S = va.bias_set(speed, num=360)
+    c = va.x + scale * va.x_grav
+    pts = np.vstack(
+        [c + scale * S.boundary, [c], [c + scale * x_vel_from_hessians(va.H, np.ones(n))]]
+    )
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    half = 0.65 * float(np.max(hi - lo))
+    mid = 0.5 * (lo + hi)
+    ins = ax.inset_axes([0.66, 0.30, 0.33, 0.56])
+    plot_velocity_manipulability(
+        va, speed, ins, arm_points=arm_points, scale=scale, qd=np.ones(n), num=360, set_alpha=0.8
+    )
+    ins.set_xlim(mid[0] - half, mid[0] + half)
+    ins.set_ylim(mid[1] - half, mid[1] + half)
+    ins.set_aspect("equal")
+    ins.set_xticks([])
+    ins.set_yticks([])
+    ins.set_title(f"zoom: {2 * half / scale:.2g} m/s$^2$ across", fontsize=8)
+    ax.indicate_inset_zoom(ins, edgecolor="0.3")
 
-    ax = fig.add_subplot(grid[1])
-    ax.set_aspect("equal")
+    ax2 = fig.add_subplot(grid[0, 1])
+    ax2.set_aspect("equal")
     vs = rob.safe_speed
-    plot_velocity_manipulability(va, vs, ax, num=360)
-    ax.set_title(f"(b) at the safe speed |qd| <= {vs:.3g} rad/s: r* = {rob.radius(vs):.3g} m/s$^2$")
-    ax.set_xlabel("x acceleration (m/s$^2$)")
-    ax.set_ylabel("y acceleration (m/s$^2$)")
+    plot_velocity_manipulability(va, vs, ax2, num=360, set_alpha=0.6)
+    ax2.set_title(
+        f"(b) at the safe speed |qd| <= {vs:.3g} rad/s:\nr*(q, v) = {rob.radius(vs):.3g} m/s$^2$"
+        f" = {rob.fraction:g} r*(q, 0)",
+        fontsize=10,
+    )
+    ax2.set_xlabel("x acceleration (m/s$^2$)")
+    ax2.set_ylabel("y acceleration (m/s$^2$)")
 
-    ax = fig.add_subplot(grid[2])
-    ax.set_aspect("equal")
-    plot_velocity_bias_set(va.bias_set(1.0), ax, label="{x_vel(qd) : |qd| <= 1}")
+    ax3 = fig.add_subplot(grid[1, 0])
+    ax3.set_aspect("equal")
+    plot_velocity_bias_set(va.bias_set(1.0), ax3, alpha=0.6, label="{x_vel(qd) : |qd| <= 1}")
     t = np.linspace(0, 2 * np.pi, 361)
     circle = np.column_stack([np.cos(t), np.sin(t)])
-    ax.plot(*(b.beta * circle).T, ":", color="k", lw=1, label="|x_vel| = tight beta")
-    ax.plot(*(paper_beta * circle).T, "--", color="0.5", lw=0.8,
-            label=f"|x_vel| = {paper_beta:g} (paper)")  # fmt: skip
+    ax3.plot(
+        *(b.beta * circle).T, ":", color="k", lw=1.2, label=f"|x_vel| = tight beta = {b.beta:.4f}"
+    )
+    ax3.plot(*(paper_beta * circle).T, "--", color="0.5", lw=0.9,
+             label=f"|x_vel| = {paper_beta:g} (the paper's beta)")  # fmt: skip
     x111 = x_vel_from_hessians(va.H, np.ones(n) / np.sqrt(n))
-    plot_vector(np.zeros(2), b.beta * b.direction, ax, color="k")
-    plot_point(b.beta * b.direction, ax, facecolor="white", label="max |x_vel| (tight beta)")
-    plot_point(x111, ax, facecolor="tab:blue", edgecolor="tab:blue", size=5, label="qd ~ [1,1,1]")
-    plot_point(np.zeros(2), ax, size=5)
-    ax.set_title(f"(c) velocity-bias set at unit speed; beta = {b.beta:.4f}")
-    ax.set_xlabel("x acceleration (m/s$^2$ per (rad/s)$^2$)")
-    ax.set_ylabel("y acceleration (m/s$^2$ per (rad/s)$^2$)")
-    for a in fig.axes:
-        a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, fontsize=8)
+    plot_vector(np.zeros(2), b.beta * b.direction, ax3, color="k")
+    plot_point(b.beta * b.direction, ax3, facecolor="white", label="largest |x_vel| (tight beta)")
+    plot_point(x111, ax3, facecolor="tab:blue", edgecolor="tab:blue", size=5,
+               label="x_vel at qd = [1, 1, 1] / sqrt(3)")  # fmt: skip
+    plot_point(np.zeros(2), ax3, size=5)
+    ax3.set_title("(c) velocity-bias set at unit speed |qd| = 1 rad/s", fontsize=10)
+    ax3.set_xlabel("x acceleration (m/s$^2$ per (rad/s)$^2$)")
+    ax3.set_ylabel("y acceleration (m/s$^2$ per (rad/s)$^2$)")
+
+    # One legend: every label once, in the order first drawn.
+    handles, seen = [], set()
+    for a in (ax, ax2, ax3):
+        for h, lab in zip(*a.get_legend_handles_labels()):
+            key = lab.split(" <=")[0].split(": radius")[0]
+            if key not in seen:
+                seen.add(key)
+                handles.append((h, _generic(lab)))
+    leg = fig.add_subplot(grid[1, 1])
+    leg.axis("off")
+    leg.legend(*zip(*handles), loc="center left", fontsize=9, frameon=False,
+               title="(a), (b), (c)", title_fontsize=9)  # fmt: skip
     return fig
+
+
+def _generic(label: str) -> str:
+    """A legend label without the speed of one panel (the shared legend spans two)."""
+    for cut in (" with |qd| <= ", ", |qd| <= "):
+        if cut in label:
+            return label.split(cut)[0] + " with |qd| <= v"
+    if label.startswith("robust ball"):
+        return "robust ball: radius r*(q, v)"
+    return label
 
 
 def robust_radius_sweep_figure(va: VelocityAnalysis, sweep, speeds):
@@ -396,7 +482,8 @@ def robust_radius_along_figure(t, res):
     ax1.plot(t, res.stationary_radius, color="0.6", lw=0.8, label="at rest r*(q, 0)")
     ax1.set_ylabel("acceleration radius (m/s$^2$)")
     ax1.set_title("Case C's lift: the robust bound at the current speed vs the actual r*")
-    ax1.legend(fontsize=8)
+    ax1.set_ylim(0.0, 1.45 * float(np.nanmax(res.stationary_radius)))
+    ax1.legend(fontsize=8, ncol=2, loc="upper center")
     ax2.plot(t, res.speed, color="tab:blue", lw=1.4, label="|qd|")
     safe = np.where(np.isfinite(res.safe_speed), res.safe_speed, np.nan)
     zero = np.where(np.isfinite(res.zero_speed), res.zero_speed, np.nan)

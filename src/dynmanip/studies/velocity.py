@@ -324,20 +324,24 @@ def _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual) -> str:
         "against the exact facet-wise safe speed, because it ignores *which way* velocity "
         "pushes each facet.",
         "",
-        "![velocity-bias set](velocity_bias_set.png)",
+        "![the velocity-bias set at case A's configuration](velocity_bias_set.png)",
         "",
-        "*(a) The paper's Fig. 1 view: the polytope at rest on the end-effector, the polytope at "
-        "q̇ = [1, 1, 1] (blue outline) and, in red, every place its centre can be moved to by "
-        "some ‖q̇‖ ≤ √3; the dark grey polytope holds the accelerations available whatever "
-        "that velocity, the dotted circle is r*(q, √3).  (b) The same at the safe speed.  "
-        "(c) The velocity-bias set {ẍ_vel : ‖q̇‖ ≤ 1}, the velocity analogue of the "
-        "manipulability ellipsoid; it is convex for planar tasks.*",
+        "*(a) The paper's Fig. 1 view: the polytope at rest drawn on the end-effector (light "
+        "grey), the polytope at q̇ = [1, 1, 1] (blue outline) and, in red, every place its "
+        "centre can be moved to by some ‖q̇‖ ≤ √3 -- a few m/s², so the inset zooms on it; "
+        "the dark grey polytope holds the accelerations available whatever that velocity, the "
+        "dotted circle is the robust ball r*(q, √3), the dashed line the envelope of all the "
+        "polytopes.  (b) The same in acceleration coordinates at the safe speed.  (c) The "
+        "velocity-bias set {ẍ_vel : ‖q̇‖ ≤ 1}, the velocity analogue of the manipulability "
+        "ellipsoid (it is convex for planar tasks), with the tight β and the paper's 1.28.  "
+        "Data: `velocity_bias_set.csv`, `velocity_polytopes.csv`.*",
         "",
-        "![robust radius](robust_radius_case_a.png)",
+        "![robust radius along case A's sweep](robust_radius_case_a.png)",
         "",
         "*A priori meets a posteriori: the velocity-robust radius (black) against the actual "
         "r* along case A's sweep q̇ = ω[1, 1, 1] (blue).  The actual value never falls below "
-        f"the bound ({sweep.violations()} violations in {len(sweep.speed)} states).*",
+        f"the bound ({sweep.violations()} violations in {len(sweep.speed)} states).  Data: "
+        "`robust_radius_case_a.csv`, `robust_radius_curve.csv`.*",
         "",
     ]
     lines += [
@@ -347,7 +351,11 @@ def _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual) -> str:
         "states and faster than the zero speed -- where no velocity-independent guarantee "
         f"is left -- during {case_c['fraction_of_time_above_zero_speed']:.0%}.",
         "",
-        "![case C](robust_radius_case_c.png)",
+        "![robust radius along case C's lift](robust_radius_case_c.png)",
+        "",
+        "*Along case C's lift: (top) the actual r* (blue) and the a priori bounds at the current "
+        "speed (black); (bottom) the joint speed against the safe and zero speeds of the current "
+        "configuration.  Data: `robust_radius_case_c.csv`.*",
         "",
     ]
     lines += [checks_table(checks), ""]
