@@ -97,7 +97,7 @@ def figure1(result, arm_points, *, scale: float = 0.02):
         fontsize=10,
         pad=36,
     )
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=7, frameon=False)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, fontsize=8, frameon=False)
     ax.margins(0.05)
     return fig
 
@@ -203,12 +203,15 @@ def plot_posture_panel(a, arm_points, ax=None, *, scale: float = 0.005, title: s
             label="largest leftward acceleration",
         )
         ax.plot(*end, marker="|", color="k", markersize=12, markeredgewidth=2, zorder=6)
-    plot_point(a.polytope.centroid * scale + x, ax, facecolor="white", size=6)
+    plot_point(
+        a.polytope.centroid * scale + x, ax, facecolor="white", size=6, label="polytope centroid"
+    )
     if moving:
         plot_point(
-            a.ellipsoid_gravity_only.center * scale + x, ax, facecolor="0.6", edgecolor="k", size=6
-        )
-    plot_point(x, ax, facecolor="k", size=6)
+            a.ellipsoid_gravity_only.center * scale + x, ax, facecolor="0.6", edgecolor="k",
+            size=6, label="gravity-only ellipsoid centre",
+        )  # fmt: skip
+    plot_point(x, ax, facecolor="k", size=6, label="end-effector")
     ax.set_aspect("equal")
     if title:
         ax.set_title(title, fontsize=9)
@@ -315,13 +318,13 @@ def figure3(panels, *, scale: float = 0.005, x_range=(-0.6, 1.45), y_range=(-0.1
     for ax in axes[:, 0]:
         ax.set_ylabel("y (m)")
     handles, labels = axes[0, 1].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8.5, frameon=False)
     fig.suptitle(
         "Fig. 3: end-effector held at (0.8, 0.5); accelerations drawn at "
         f"{scale * 1000:g} mm per m/s²",
         fontsize=10,
     )
-    fig.tight_layout(rect=(0, 0.04, 1, 0.97), h_pad=2.5)
+    fig.tight_layout(rect=(0, 0.07, 1, 0.97), h_pad=2.5)
     return fig
 
 
@@ -422,7 +425,7 @@ def figure6(tr, an, *, kick_t: float | None = None):
     a.set_ylabel("acceleration, m/s$^2$")
     a.set_title("(a) acceleration radius and bias magnitudes", fontsize=10)
     if kick_t is not None:
-        a.axvline(kick_t, color="0.8", lw=0.8, zorder=0)
+        a.axvline(kick_t, color="0.75", lw=0.8, ls="--", zorder=0, label="kick (peak |x_vel|)")
     a.legend(frameon=False, fontsize=8)
     b.plot(tr.t, tr.potential - tr.potential[0], color="k", lw=0.8, label="potential")
     b.plot(tr.t, tr.kinetic, color="k", lw=2.2, label="kinetic")
