@@ -200,13 +200,16 @@ def plot_velocity_manipulability(
                     label=f"robust ball: radius r*(q, {speed:.3g}) = {r:.3g} m/s²",
                 )
             )  # fmt: skip
+    set_size = float(np.ptp(S.boundary, axis=0).max()) if len(S.boundary) else 0.0
+    tiny = set_size < 0.03 * float(np.ptp(P0.vertices, axis=0).max())
     plot_velocity_bias_set(
         S,
         ax,
         origin=o + scale * analysis.x_grav,
         scale=scale,
         alpha=set_alpha,
-        label=f"centre reachable with |qd| <= {speed:.3g}",
+        label=f"centre reachable with |qd| <= {speed:.3g}"
+        + (f" ({set_size:.2g} m/s² across: tiny here)" if tiny else ""),
     )
     if qd is not None and m == 2:
         qd = check_vector("qd", qd, analysis.H.shape[1])
@@ -306,34 +309,47 @@ def plot_bias_set_panel(va: VelocityAnalysis, ax=None):
 
 
 def velocity_figure(va: VelocityAnalysis, speed: float):
-    """``dynmanip velocity --out``: (a) the polytope at rest and what ``|qd| <= speed`` does
-    to it, (b) the unit-speed velocity-bias set, (c) r*(q, v).  Returns the figure."""
+    """``dynmanip velocity --out``: (a) the polytope at rest and what ``|qd| <= speed``
+    does to it, (b) the unit-speed velocity-bias set, (c) r*(q, v), in a 2 x 2 grid
+    whose fourth cell holds the legend of (a) and (b).  Returns the figure."""
     import matplotlib.pyplot as plt
 
     m = va.H.shape[0]
     proj = "3d" if m == 3 else None
     unit = "rad/s" if va.qd_scale is None else "scaled units"
-    fig = plt.figure(figsize=(17, 5.8))
-    grid = fig.add_gridspec(1, 3, width_ratios=[1.15, 1.0, 1.0], wspace=0.3)
-    ax1 = fig.add_subplot(grid[0], projection=proj)
+    fig = plt.figure(figsize=(11, 9.4))
+    grid = fig.add_gridspec(
+        2, 2, hspace=0.3, wspace=0.3, left=0.08, right=0.96, top=0.95, bottom=0.06
+    )
+    ax1 = fig.add_subplot(grid[0, 0], projection=proj)
     plot_velocity_manipulability(va, speed, ax1)
-    ax1.set_title(f"(a) polytope at rest and what |qd| <= {speed:g} {unit} does to it")
-    ax2 = fig.add_subplot(grid[1], projection=proj)
+    ax1.set_title(f"(a) polytope at rest and what |qd| <= {speed:g} {unit} does to it", fontsize=10)
+    ax2 = fig.add_subplot(grid[0, 1], projection=proj)
     plot_bias_set_panel(va, ax2)
-    ax2.set_title("(b) velocity-bias set {x_vel : |qd| <= 1}")
-    for ax in (ax1, ax2):
-        ax.set_xlabel("x acceleration (m/s$^2$)")
-        ax.set_ylabel("y acceleration (m/s$^2$)")
-        if m == 3:
-            ax.set_zlabel("z acceleration (m/s$^2$)")
+    ax2.set_title("(b) velocity-bias set {x_vel : |qd| <= 1}", fontsize=10)
+    per = "m/s$^2$ per (rad/s)$^2$" if va.qd_scale is None else "m/s$^2$ per unit$^2$"
+    for ax, u in ((ax1, "m/s$^2$"), (ax2, per)):
+        if m == 3:  # long labels collide in 3-D: the unit goes into the title
+            ax.set_xlabel("x acceleration")
+            ax.set_ylabel("y acceleration")
+            ax.set_zlabel("z acceleration")
+            ax.set_title(f"{ax.get_title()}\n(axes in {u})", fontsize=10)
+            ax.set_box_aspect(None, zoom=0.9)
         else:
+            ax.set_xlabel(f"x acceleration ({u})")
+            ax.set_ylabel(f"y acceleration ({u})")
             ax.set_aspect("equal")
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, fontsize=8)
-    ax3 = fig.add_subplot(grid[2])
+    ax3 = fig.add_subplot(grid[1, 0])
     plot_robust_radius(va.robustness, ax3)
-    ax3.axvline(speed, color="0.5", lw=0.8, ls="-.")
-    ax3.set_title(f"(c) velocity-robust acceleration radius, {va.robot}")
-    ax3.legend(loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=2, fontsize=8)
+    ax3.axvline(speed, color="0.5", lw=0.8, ls="-.", label=f"|qd| = {speed:g} (panel a)")
+    ax3.set_title(f"(c) velocity-robust acceleration radius, {va.robot}", fontsize=10)
+    ax3.legend(fontsize=8.5, loc="lower left")
+    handles = []
+    for ax in (ax1, ax2):
+        handles += list(zip(*ax.get_legend_handles_labels()))
+    leg = fig.add_subplot(grid[1, 1])
+    leg.axis("off")
+    leg.legend(*zip(*handles), loc="center left", fontsize=9, frameon=False, title="(a), (b)")
     return fig
 
 
