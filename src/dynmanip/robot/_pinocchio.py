@@ -296,6 +296,12 @@ class Robot:
         return int(self._frame_id)
 
     @property
+    def urdf_path(self) -> str | None:
+        """The URDF file this robot was loaded from (None for a model built in code)."""
+        path = self._build.get("path")
+        return None if path is None else str(path)
+
+    @property
     def tau_limits(self) -> NDArray[np.float64]:
         """Half-ranges of the torque limits, the diagonal of L in Eq. (9), shape (n,)."""
         return 0.5 * (self.tau_max - self.tau_min)
@@ -454,3 +460,18 @@ class Robot:
         pts = [np.array(data.oMi[j].translation) for j in range(1, self._model.njoints)]
         pts.append(np.array(data.oMf[self._frame_id].translation))
         return np.array(pts)
+
+    def frame_placements(self, q: ArrayLike, frames: Sequence[str]) -> NDArray[np.float64]:
+        """World placements of the named frames (links, joints) at ``q``, shape (k, 4, 4).
+
+        Each is a homogeneous transform (rotation and translation in m) from
+        the frame to the world; a link wins over a joint of the same name.
+        Used to place a URDF's visual meshes.
+        """
+        pin, data, model = self._pin, self._data, self._model
+        ids = [frame_index(model, name) for name in frames]
+        pin.forwardKinematics(model, data, self._q(q))
+        out = np.empty((len(ids), 4, 4))
+        for k, fid in enumerate(ids):
+            out[k] = pin.updateFramePlacement(model, data, fid).homogeneous
+        return out
