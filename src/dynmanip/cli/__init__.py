@@ -20,6 +20,7 @@ __all__ = ["main", "build_parser", "in_option_terms"]
 # Subcommand modules, in the order they are listed in --help.
 _SUBCOMMANDS = (
     "analyze",
+    "explore",
     "lift",
     "posture",
     "reproduce",
