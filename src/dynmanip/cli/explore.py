@@ -121,12 +121,11 @@ def _setup_logging() -> None:
 
 
 def _explorer(args, robot):
-    from ..explore import Explorer, load_meshes, read_visuals
-    from ..states import States
+    from ..explore import Explorer, load_meshes, read_trajectory, read_visuals
 
     trajectory = None
     if args.trajectory is not None:
-        trajectory = States.read_csv(args.trajectory, robot.n)
+        trajectory = read_trajectory(args.trajectory, robot.n)
     visuals, meshes = [], []
     if robot.urdf_path and not args.no_meshes:
         frames = {f.name for f in robot.pinocchio_model.frames}

@@ -12,6 +12,7 @@ of it but the serving can be tested without a browser:
 * :mod:`._geometry` -- polytopes, ellipsoids and balls as triangle meshes;
 * :mod:`._presets` -- the paper's Figure 1 and Figure 3 states;
 * :mod:`._visuals` -- the URDF's visual meshes, read only from its package;
+* :func:`read_trajectory` -- the ``--trajectory`` CSV (case C's wider table too);
 * :class:`ExplorerApp` -- the viser page around an Explorer (viser, an
   optional dependency in the ``[explore]`` extra, is imported only there).
 """
@@ -19,6 +20,7 @@ of it but the serving can be tested without a browser:
 from ._geometry import Mesh, Placement, ball_mesh, ellipsoid_mesh, polytope_edges, polytope_mesh
 from ._model import DECIMALS, Explorer, Frame, Readouts, direction_from_angles, nice_scale
 from ._presets import Preset, presets_for
+from ._trajectory import read_trajectory
 from ._visuals import Visual, load_meshes, read_visuals, resolve_mesh
 
 __all__ = [
@@ -39,6 +41,7 @@ __all__ = [
     "polytope_edges",
     "polytope_mesh",
     "presets_for",
+    "read_trajectory",
     "read_visuals",
     "resolve_mesh",
 ]

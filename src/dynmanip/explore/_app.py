@@ -257,6 +257,7 @@ class ExplorerApp:
         f = self.explorer.frame(
             self._q_values(), np.zeros(self.explorer.robot.n), scale=self._scale
         )
+        arm = self.explorer.arm_extent(self._q_values())
         pts = np.vstack([arm, f.polytope.vertices]) if not f.polytope.empty else arm
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         center, size = 0.5 * (lo + hi), float(np.max(hi - lo)) or L

@@ -340,13 +340,32 @@ class Explorer:
 
     # ---------------------------------------------------------------- frames
     def default_scale(self, q: ArrayLike, qd: ArrayLike | None = None) -> float:
-        """A drawing scale (m per m/s^2) at which the polytope at (q, qd) spans about half
-        the arm's length, rounded down to 1, 2 or 5 times a power of ten."""
-        a = analyze(self.robot, q, qd)
+        """A drawing scale (m per m/s^2) at which the polytope spans about half the arm's
+        length, rounded down to 1, 2 or 5 times a power of ten.
+
+        The polytope is the one at (q, qd); with a trajectory, the median over
+        up to 40 of its samples (at a kick the polytope is tens of times larger
+        than elsewhere, and a scale set by it would shrink the others to dots).
+        """
         arm = self.robot.link_points(q)
         length = float(np.linalg.norm(np.diff(arm, axis=0), axis=1).sum()) or 1.0
-        extent = float(np.abs(a.polytope.vertices).max(initial=0.0))
+        if self.trajectory is not None:
+            states = self.trajectory.at_most(40)
+            extents = [
+                float(np.abs(analyze(self.robot, a, b).polytope.vertices).max(initial=0.0))
+                for a, b in zip(states.q, states.qd)
+            ]
+            extent = float(np.median(extents))
+        else:
+            extent = float(np.abs(analyze(self.robot, q, qd).polytope.vertices).max(initial=0.0))
         return nice_scale(0.5 * length / extent) if extent > 0 else 1.0
+
+    def arm_extent(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Points the view should hold: the arm at ``q`` and, with a trajectory, along it."""
+        pts = [self.robot.link_points(q)]
+        if self.trajectory is not None:
+            pts += [self.robot.link_points(a) for a in self.trajectory.at_most(40).q]
+        return np.vstack(pts)
 
     def frame(
         self,
