@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
-import ipaddress
 import logging
 import signal
 import socket
@@ -20,7 +19,7 @@ INSTALL_HINT = (
     "the explorer needs viser; install the optional extra: pip install 'dynmanip[explore]'"
 )
 
-LOOPBACK_NAMES = {"localhost"}
+DEFAULT_HOST = "127.0.0.1"
 
 
 def register(sub) -> None:
@@ -38,7 +37,7 @@ def register(sub) -> None:
     add_robot_arguments(parser)
     parser.add_argument(
         "--host",
-        default="127.0.0.1",
+        default=DEFAULT_HOST,
         help="address to bind (default 127.0.0.1; any other is reachable without a password)",
     )
     parser.add_argument(
@@ -58,15 +57,6 @@ def register(sub) -> None:
         "--no-meshes", action="store_true", help="draw the links as segments, not URDF meshes"
     )
     parser.set_defaults(func=run, options=option_names(parser))
-
-
-def _is_loopback(host: str) -> bool:
-    if host.lower() in LOOPBACK_NAMES:
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        return False
 
 
 def _check_bind(host: str, port: int) -> None:
@@ -153,10 +143,10 @@ def run(args: argparse.Namespace) -> int:
     if args.q is not None:
         explorer.frame(args.q, args.qd)  # a state the analysis refuses fails here, in one line
     _setup_logging()
-    if not _is_loopback(args.host):
+    if args.host != DEFAULT_HOST:
         sys.stderr.write(
-            f"dynmanip explore: warning: serving on {args.host}: the explorer has no "
-            "authentication; anyone who can reach this address can use it\n"
+            f"dynmanip explore: warning: serving on {args.host}, not {DEFAULT_HOST}: the "
+            "explorer has no authentication; anyone who can reach this address can use it\n"
         )
     from ..explore import ExplorerApp
 

@@ -199,6 +199,8 @@ class ExplorerApp:
         self._length = length
         w = 0.012 * length
         scene.set_up_direction("+y" if ex.planar else "+z")
+        # Shadows cost most of a frame in a software renderer (no GPU), and say nothing here.
+        scene.configure_default_lights(enabled=True, cast_shadow=False)
         if ex.planar:
             scene.add_grid(
                 "/grid", width=4 * length, height=4 * length, plane="xy", position=(0.0, 0.0, -0.01)
@@ -262,18 +264,28 @@ class ExplorerApp:
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         center, size = 0.5 * (lo + hi), float(np.max(hi - lo)) or L
         if self.explorer.planar:
-            cam.look_at = (float(center[0]), float(center[1]), 0.0)
-            cam.position = (float(center[0]), float(center[1]), 2.4 * size)
+            # the control panel covers the right third of the page: look right of centre
+            x, y = float(center[0] + 0.3 * size), float(center[1])
+            cam.look_at = (x, y, 0.0)
+            cam.position = (x, y, 3.2 * size)
             cam.up = (0.0, 1.0, 0.0)
             cam.fov = math.radians(30.0)
         else:
-            cam.look_at = tuple(float(c) for c in center)
-            cam.position = tuple(float(c) for c in center + np.array([1.1, -1.3, 0.7]) * size)
+            view = np.array([1.1, -1.3, 0.7]) * size
+            look = center + 0.25 * size * np.array([1.3, 1.1, 0.0]) / np.hypot(1.3, 1.1)
+            cam.look_at = tuple(float(c) for c in look)
+            cam.position = tuple(float(c) for c in look + view)
             cam.up = (0.0, 0.0, 1.0)
 
     def _on_connect(self, client) -> None:
-        if self.explorer.planar:
-            client.camera.on_update(self._keep_in_plane)
+        if not self.explorer.planar:
+            return
+        cam = self.server.initial_camera
+        with client.atomic():  # position first: setting it moves look_at along
+            client.camera.position = cam.position
+            client.camera.look_at = cam.look_at
+            client.camera.up_direction = (0.0, 1.0, 0.0)
+        client.camera.on_update(self._keep_in_plane)
 
     def _keep_in_plane(self, camera) -> None:
         """Turn the view back to head-on when a drag has rotated it (zoom and pan stay)."""
@@ -284,9 +296,9 @@ class ExplorerApp:
         if dist <= 0 or abs(pos[0] - look[0]) + abs(pos[1] - look[1]) < 1e-4 * dist:
             return
         look = np.array([look[0], look[1], 0.0])
-        with camera.client.atomic():
-            camera.look_at = look
+        with camera.client.atomic():  # position first: setting it moves look_at along
             camera.position = look + [0.0, 0.0, dist]
+            camera.look_at = look
             camera.up_direction = (0.0, 1.0, 0.0)
 
     # ------------------------------------------------------------- callbacks
@@ -452,7 +464,7 @@ class ExplorerApp:
             for h, T in zip(self._visuals, f.link_poses):
                 h.position = tuple(T[:3, 3])
                 h.wxyz = tuple(self._viser.transforms.SO3.from_matrix(T[:3, :3]).wxyz)
-            html = f.readouts.html(scale)
+            html = f.readouts.html(scale, self.frames_drawn + 1)
             if sample is not None:
                 i, t = sample
                 html = html.replace(

@@ -127,8 +127,12 @@ class Readouts:
             "directional": "line misses" if self.directional is None else num(self.directional),
         }
 
-    def html(self, scale: float) -> str:
-        """The readout table of the page; each value in an element with id ``dm-<key>``."""
+    def html(self, scale: float, frame: int = 0) -> str:
+        """The readout table of the page; each value in an element with id ``dm-<key>``.
+
+        ``frame`` numbers the drawn frames (``data-frame``), so that a page
+        can tell a new frame from an unchanged one.
+        """
         t = self.text()
         d = ", ".join(f"{v:.2f}" for v in self.direction)
         hot = self.velocity_dominates
@@ -150,7 +154,8 @@ class Readouts:
             for label, key, unit, css in rows
         )
         return (
-            f'<div id="dm-readouts" data-velocity-dominates="{str(hot).lower()}" '
+            f'<div id="dm-readouts" data-frame="{int(frame)}" '
+            f'data-velocity-dominates="{str(hot).lower()}" '
             'style="font-size:0.85em;padding:0 8px">'
             f"<table>{body}</table>"
             f'<div style="color:#666;margin-top:4px">drawn at {scale:g} m per m/s² '

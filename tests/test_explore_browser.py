@@ -1,0 +1,385 @@
+"""``dynmanip explore`` in a real, headless Chromium (Debian's ``chromium``, driven by Playwright).
+
+Each test starts the command line on a free port, as a user would, and talks
+to it over loopback only.  The page-update latency (key press on a
+joint-velocity slider -> the new frame's readouts in the DOM) is measured and
+printed twice: with the 3-D scene, which Chromium renders in software here
+(no GPU), and with the canvas hidden (the server, the websocket and the DOM
+alone).  Both are asserted only against generous bounds (1 s and 3 s, ten
+and thirty times the 100 ms target) so that a loaded 2-core machine does not
+fail the suite, while a page that stopped following the controls does.
+``benchmarks/bench_explore.py`` measures the analysis behind a move.
+
+Set ``DYNMANIP_SCREENSHOT_DIR`` (e.g. ``docs/images``) to keep the screenshots
+the README shows.  Without a Chromium executable the tests skip, saying so.
+"""
+
+from __future__ import annotations
+
+import http.client
+import os
+import re
+import selectors
+import shutil
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dynmanip as dm
+from dynmanip.studies.paper import CASE_A_Q
+
+CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser")) if p), None)
+pytestmark = pytest.mark.skipif(
+    CHROMIUM is None,
+    reason="no Chromium executable found (Debian: apt-get install -y chromium); "
+    "the explorer's browser tests need one",
+)
+
+STARTUP_TIMEOUT = 90.0  # s: importing pinocchio and viser on a busy 2-core machine
+LATENCY_BOUND_MS = 1000.0  # generous: the target is 100 ms, the machine is shared
+
+
+class Served:
+    """``dynmanip explore`` running in a subprocess, with the URL it printed."""
+
+    def __init__(self, *args: str) -> None:
+        env = dict(os.environ, PYTHONUNBUFFERED="1", MPLBACKEND="Agg")
+        src = str(Path(__file__).resolve().parents[1] / "src")
+        env["PYTHONPATH"] = os.pathsep.join([src, env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "dynmanip", "explore", "--no-browser", "--port", "0", *args],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+        )
+        self.line = self._first_line()
+        match = re.fullmatch(r"serving at http://(\S+):(\d+)", self.line)
+        assert match, f"unexpected first line {self.line!r}"
+        self.host, self.port = match.group(1), int(match.group(2))
+        self.url = f"http://{self.host}:{self.port}"
+
+    def _first_line(self) -> str:
+        sel = selectors.DefaultSelector()
+        sel.register(self.proc.stdout, selectors.EVENT_READ)
+        if not sel.select(STARTUP_TIMEOUT):
+            self.proc.kill()
+            raise AssertionError(f"no line on stdout in {STARTUP_TIMEOUT} s")
+        line = self.proc.stdout.readline()
+        if not line:
+            raise AssertionError(f"exited with {self.proc.wait()}: {self.proc.stderr.read()}")
+        return line.rstrip("\n")
+
+    def stop(self, sig=signal.SIGTERM) -> tuple[int, float, str]:
+        """Send ``sig``; return the exit status, the seconds until exit, and stderr."""
+        t0 = time.perf_counter()
+        self.proc.send_signal(sig)
+        try:
+            rc = self.proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            raise
+        elapsed = time.perf_counter() - t0
+        return rc, elapsed, self.proc.stderr.read()
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+
+
+@pytest.fixture
+def serve():
+    started: list[Served] = []
+
+    def start(*args: str) -> Served:
+        s = Served(*args)
+        started.append(s)
+        return s
+
+    yield start
+    for s in started:
+        s.close()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from playwright.sync_api import sync_playwright
+
+    pw = sync_playwright().start()
+    b = pw.chromium.launch(executable_path=CHROMIUM, headless=True)
+    yield b
+    b.close()
+    pw.stop()
+
+
+class Page:
+    """A page of the explorer, with its console errors and the hosts it requested."""
+
+    def __init__(self, browser, url: str) -> None:
+        self.page = browser.new_page(viewport={"width": 1280, "height": 800})
+        self.errors: list[str] = []
+        self.hosts: set[str] = set()
+        self.page.on("console", lambda m: m.type == "error" and self.errors.append(m.text))
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.on("request", lambda r: self.hosts.add(r.url.split("/")[2]))
+        self.page.goto(url)
+        self.page.wait_for_selector("#dm-readouts", timeout=60_000)
+        # viser's notice that WebGL runs in software (no GPU here) would cover the scene
+        self.page.add_style_tag(content=".mantine-Notifications-root{display:none !important}")
+
+    def text(self, key: str) -> str:
+        return self.page.inner_text(f"#dm-{key}")
+
+    def frame(self) -> int:
+        return int(self.page.get_attribute("#dm-readouts", "data-frame"))
+
+    def slider(self, label: str):
+        uuid = self.page.locator("label", has_text=re.compile(f"^{re.escape(label)}$")).first
+        return self.page.locator(f'[id="{uuid.get_attribute("for")}"] [role="slider"]')
+
+    def screenshot(self, name: str, tmp_path: Path) -> Path:
+        time.sleep(1.0)  # let the software renderer finish the frame
+        path = tmp_path / name
+        self.page.screenshot(path=str(path))
+        keep = os.environ.get("DYNMANIP_SCREENSHOT_DIR")
+        if keep:
+            Path(keep).mkdir(parents=True, exist_ok=True)
+            shutil.copy(path, Path(keep) / name)
+        return path
+
+
+def _assert_not_blank(path: Path, rgb, *, min_pixels: int = 400) -> None:
+    """The scene (left of the control panel) is not one flat colour and shows ``rgb`` blended."""
+    import matplotlib.image
+
+    img = matplotlib.image.imread(str(path))[:, :860, :3]
+    colours = np.unique((img * 255).astype(np.uint8).reshape(-1, 3), axis=0)
+    assert len(colours) > 50, f"{path.name} looks blank ({len(colours)} colours)"
+    c = np.asarray(rgb, float) / 255
+    # a translucent fill over white: more of the fill's dominant channel than of the others
+    k = int(np.argmax(c))
+    others = [i for i in range(3) if i != k]
+    tinted = (img[..., k] - img[..., others].max(axis=-1) > 0.08).sum()
+    assert tinted >= min_pixels, f"{path.name}: the polytope's colour is missing ({tinted} px)"
+
+
+def _port_is_free(port: int) -> bool:
+    with socket.socket() as c:
+        refused = c.connect_ex(("127.0.0.1", port)) != 0
+    with socket.socket() as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            s.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+    return refused
+
+
+def _probe_latency(page) -> None:
+    """Record the time of each key press and of each new frame's arrival in the DOM."""
+    page.evaluate(
+        """() => {
+          const probe = window.__dm = {pressed: [], frames: []};
+          window.addEventListener('keydown', () => probe.pressed.push(performance.now()), true);
+          new MutationObserver(() => {
+            const el = document.getElementById('dm-readouts');
+            const f = el && +el.dataset.frame;
+            if (f && f !== probe.last) {
+              probe.last = f; probe.frames.push([f, performance.now()]);
+            }
+          }).observe(document.body, {subtree: true, childList: true, attributes: true});
+        }"""
+    )
+
+
+def _moves(p: Page, thumb, arm, count: int) -> list[float]:
+    """Press ArrowRight ``count`` times; after each, wait for the r* of the new state and
+    return the milliseconds from each key press to its frame's arrival in the DOM."""
+    latencies = []
+    for _ in range(count):
+        before = p.frame()
+        thumb.press("ArrowRight")
+        qd1 = float(thumb.get_attribute("aria-valuenow"))
+        want = f"{dm.analyze(arm, CASE_A_Q, [qd1, 1.0, 1.0]).radius:.3f}"
+        p.page.wait_for_function(
+            f"document.getElementById('dm-radius').textContent === '{want}' && "
+            f"+document.getElementById('dm-readouts').dataset.frame > {before}",
+            timeout=30_000,
+        )
+        probe = p.page.evaluate("window.__dm")
+        pressed = probe["pressed"][-1]
+        arrived = [t for f, t in probe["frames"] if f > before and t >= pressed]
+        latencies.append(arrived[0] - pressed)
+        time.sleep(0.2)
+    return latencies
+
+
+def test_velocity_slider_updates_radius_in_chromium(serve, browser, tmp_path, capsys):
+    s = serve("--robot", "chiacchio3")
+    assert s.host == "127.0.0.1"
+    p = Page(browser, s.url)
+    arm = dm.chiacchio3()
+    expected0 = f"{dm.analyze(arm, CASE_A_Q, [1, 1, 1]).radius:.3f}"
+    p.page.wait_for_function(f"document.getElementById('dm-radius').textContent === '{expected0}'")
+    _probe_latency(p.page)
+    thumb = p.slider("joint1 dot")
+    thumb.focus()
+    full = _moves(p, thumb, arm, 6)
+    assert float(thumb.get_attribute("aria-valuenow")) == pytest.approx(1.06)
+    assert p.text("radius") == f"{dm.analyze(arm, CASE_A_Q, [1.06, 1, 1]).radius:.3f}"
+    shot = p.screenshot("explore-chiacchio3.png", tmp_path)
+    _assert_not_blank(shot, (70, 130, 220))
+    # the same moves with the 3-D canvas hidden: the server, the socket and the DOM alone
+    p.page.add_style_tag(content="canvas{display:none !important}")
+    pipeline = _moves(p, thumb, arm, 6)
+    with capsys.disabled():
+        for label, ms in (("with the scene", full), ("readouts alone", pipeline)):
+            print(
+                f"\nexplorer page update after a key press, {label}: median "
+                f"{statistics.median(ms):.0f} ms, max {max(ms):.0f} ms over {len(ms)} moves "
+                "(target 100 ms; software WebGL, no GPU)",
+                end="",
+            )
+        print()
+    assert statistics.median(pipeline) < LATENCY_BOUND_MS
+    assert statistics.median(full) < 3 * LATENCY_BOUND_MS
+    assert p.errors == [], p.errors
+    assert p.hosts == {f"127.0.0.1:{s.port}"}, p.hosts  # nothing fetched from elsewhere
+    p.page.close()
+    rc, elapsed, err = s.stop(signal.SIGTERM)
+    with capsys.disabled():
+        print(f"explorer stopped {elapsed:.2f} s after SIGTERM")
+    assert rc == 0, err
+    assert elapsed < 1.0, f"SIGTERM took {elapsed:.2f} s"
+    assert _port_is_free(s.port)
+
+
+def test_panda_in_3d_with_its_meshes(serve, browser, tmp_path):
+    try:
+        dm.load_robot("panda")
+    except dm.RobotModelError as exc:
+        pytest.skip(str(exc))
+    s = serve("--robot", "panda")
+    p = Page(browser, s.url)
+    from dynmanip.explore import presets_for
+
+    preset = presets_for(dm.load_robot("panda"))[0]
+    want = f"{dm.analyze(dm.load_robot('panda'), preset.q, preset.qd).radius:.3f}"
+    p.page.wait_for_function(
+        f"document.getElementById('dm-radius').textContent === '{want}'", timeout=60_000
+    )
+    shot = p.screenshot("explore-panda.png", tmp_path)
+    _assert_not_blank(shot, (70, 130, 220))
+    assert p.errors == [], p.errors
+    rc, elapsed, err = s.stop(signal.SIGINT)  # Ctrl-C, with the page still connected
+    assert rc == 0, err
+    # typically 0.3 s; the bound leaves room for a shared machine (the 1 s target is
+    # asserted for SIGTERM in test_velocity_slider_updates_radius_in_chromium)
+    assert elapsed < 2.0, f"Ctrl-C took {elapsed:.2f} s"
+
+
+def test_trajectory_plays_and_the_page_follows_it(serve, browser, tmp_path):
+    t = np.linspace(0.0, 2.0, 201)
+    q = np.column_stack([-np.pi / 2 + 0.8 * t, 0.4 * np.sin(3 * t), 0.3 * t])
+    qd = np.column_stack([np.full_like(t, 0.8), 1.2 * np.cos(3 * t), np.full_like(t, 0.3)])
+    path = tmp_path / "trajectory.csv"
+    dm.states.States.from_arrays(q, qd, t).write_csv(path, {"phase": np.ones_like(t)})
+    s = serve("--robot", "chiacchio3", "--trajectory", str(path))
+    p = Page(browser, s.url)
+    p.page.get_by_role("button", name="play / pause").click()
+    p.page.wait_for_function(
+        "document.getElementById('dm-time') && +document.getElementById('dm-time').textContent "
+        "> 0.2",
+        timeout=30_000,
+    )
+    p.page.get_by_role("button", name="play / pause").click()
+    time.sleep(0.5)  # the last frame of the playback
+    shown = p.page.evaluate(
+        """() => [document.getElementById('dm-time').parentElement.textContent,
+                  document.getElementById('dm-radius').textContent]"""
+    )
+    i = int(re.search(r"sample (\d+)", shown[0]).group(1))
+    assert 0 < i < len(t)
+    assert shown[1] == f"{dm.analyze(dm.chiacchio3(), q[i], qd[i]).radius:.3f}"
+    assert p.errors == [], p.errors
+    rc, _, err = s.stop()
+    assert rc == 0, err
+
+
+def _get(port: int, path: str) -> int:
+    c = http.client.HTTPConnection("127.0.0.1", port, timeout=10)
+    c.request("GET", path)  # the path as written: no client-side normalisation
+    status = c.getresponse().status
+    c.close()
+    return status
+
+
+def _listeners(port: int) -> list[str]:
+    """Local addresses listening on ``port``, from /proc/net/tcp{,6} (hex, as the kernel writes)."""
+    out = []
+    for name in ("/proc/net/tcp", "/proc/net/tcp6"):
+        if not os.path.exists(name):
+            continue
+        for row in Path(name).read_text().splitlines()[1:]:
+            local, state = row.split()[1], row.split()[3]
+            addr, hexport = local.rsplit(":", 1)
+            if state == "0A" and int(hexport, 16) == port:  # 0A: LISTEN
+                out.append(addr)
+    return out
+
+
+def test_security_loopback_assets_only_and_garbage_survived(serve):
+    import viser
+    from websockets.sync.client import connect
+
+    s = serve("--robot", "chiacchio3")  # no --host: the default
+    if os.path.exists("/proc/net/tcp"):
+        assert _listeners(s.port) == ["0100007F"]  # 127.0.0.1 only, no IPv6, no 0.0.0.0
+    with socket.socket() as c:  # another loopback address reaches nothing
+        assert c.connect_ex(("127.0.0.2", s.port)) != 0
+    assert _get(s.port, "/") == 200
+    for path in (
+        "/../../../../etc/passwd",
+        "/%2e%2e/%2e%2e/%2e%2e/etc/passwd",
+        "/..%2f..%2f..%2fetc%2fpasswd",
+        "/src/dynmanip/__init__.py",
+        "/index.html/../../_viser.py",
+        "/nonexistent.js",
+        "//etc/passwd",
+    ):
+        assert _get(s.port, path) == 404, path
+    protocol = [f"viser-v{viser.__version__}"]
+    for garbage in (b"\x00\xffnot msgpack", "a text frame", b"\x81\xa4type\xa7Nothing"):
+        with connect(f"ws://127.0.0.1:{s.port}", subprotocols=protocol) as ws:
+            ws.send(garbage)
+            try:
+                while True:
+                    ws.recv(timeout=5)
+            except Exception:  # the server closes this connection, and only this one
+                pass
+    assert s.proc.poll() is None, "the server died"
+    assert _get(s.port, "/") == 200
+    with connect(f"ws://127.0.0.1:{s.port}", subprotocols=protocol) as ws:
+        assert len(ws.recv(timeout=10)) > 0  # a new page still gets the scene
+    rc, _, err = s.stop()
+    assert rc == 0
+    assert "malformed message" in err and "Traceback" not in err, err
+    assert all(line.startswith("dynmanip explore:") for line in err.splitlines()), err
+
+
+def test_other_host_is_explicit_and_warned(serve):
+    s = serve("--robot", "chiacchio3", "--host", "127.0.0.2")
+    assert s.host == "127.0.0.2"
+    with socket.socket() as c:
+        assert c.connect_ex(("127.0.0.1", s.port)) != 0  # bound where asked, nowhere else
+    rc, _, err = s.stop()
+    assert rc == 0
+    assert "no authentication" in err
