@@ -7,7 +7,9 @@ package; the command line's refusals are one line with status 2.
 
 from __future__ import annotations
 
+import logging
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -331,3 +333,33 @@ def test_cli_refuses_bad_input_in_one_line(capsys, argv, words):
     pytest.importorskip("viser")
     err = _one_line_error(capsys, ["explore", "--no-browser", "--port", "0", *argv])
     assert words in err
+
+
+def test_bad_values_from_a_client_are_logged_and_ignored(caplog):
+    """What a malformed GUI message can put into a control: the page keeps its last frame."""
+    pytest.importorskip("viser")
+    from dynmanip.explore import ExplorerApp
+
+    app = ExplorerApp(Explorer(dm.chiacchio3()), host="127.0.0.1", port=0)
+    try:
+        deadline = time.monotonic() + 20
+        while app.frames_drawn < 1 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        good = app.last_frame.readouts.radius
+        drawn = app.frames_drawn
+        with caplog.at_level(logging.WARNING, logger="dynmanip.explore"):
+            app._qd[0].value = math.nan
+            app._gravity.value = -5.0
+            time.sleep(0.5)
+        assert app.frames_drawn == drawn and app.last_frame.readouts.radius == good
+        assert "ignored the controls' values" in caplog.text
+        app._qd[0].value = 1.0  # back to a state the analysis takes
+        app._gravity.value = 9.81
+        while app.frames_drawn == drawn and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert app.last_frame.readouts.radius == dm.analyze(dm.chiacchio3(), Q1, QD1).radius
+        app._qd[1].value = 1e6  # outside the slider: clipped to the speed range
+        time.sleep(0.5)
+        assert np.allclose(app.last_frame.analysis.terms.qd, [1.0, 4.0, 1.0])
+    finally:
+        app.close()

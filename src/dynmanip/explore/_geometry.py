@@ -126,9 +126,8 @@ def polytope_mesh(polytope, place: Placement, *, lift: float = 0.0) -> Mesh:
     pts = place.points(V, lift=lift)
     if polytope.dim == 2 or polytope.rank == 2:
         return Mesh(pts, _fan(V.shape[0]))
-    tris = [np.asarray(f)[_fan(len(f))] for f in polytope.faces if len(f) >= 3]
-    faces = np.vstack(tris) if tris else np.zeros((0, 3), dtype=np.int64)
-    return Mesh(pts, faces.astype(np.int64))
+    tris = [(f[0], f[k], f[k + 1]) for f in polytope.faces for k in range(1, len(f) - 1)]
+    return Mesh(pts, np.array(tris, dtype=np.int64).reshape(-1, 3))
 
 
 def polytope_edges(polytope, place: Placement, *, lift: float = 0.0) -> NDArray[np.float64]:
@@ -145,12 +144,12 @@ def polytope_edges(polytope, place: Placement, *, lift: float = 0.0) -> NDArray[
         if V.shape[0] == 2:
             return pts[None]
         return np.stack([pts, np.roll(pts, -1, axis=0)], axis=1)
-    edges = set()
-    for f in polytope.faces:
-        f = [int(i) for i in f]
-        for i, j in zip(f, f[1:] + f[:1]):
-            edges.add((min(i, j), max(i, j)))
-    idx = np.array(sorted(edges), dtype=np.int64).reshape(-1, 2)
+    pairs = np.array(
+        [(f[k - 1], f[k]) for f in polytope.faces for k in range(len(f))], dtype=np.int64
+    ).reshape(-1, 2)
+    if not pairs.size:
+        return np.zeros((0, 2, 3))
+    idx = np.unique(np.sort(pairs, axis=1), axis=0)  # each edge once (two facets share it)
     return pts[idx]
 
 
