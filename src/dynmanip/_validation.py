@@ -9,6 +9,7 @@ returns the validated value (float64 arrays, Python numbers).
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -28,6 +29,23 @@ __all__ = [
     "check_positive_int",
     "check_number",
     "check_fraction",
+    "parse_number",
+    "parse_count",
+    "check_count",
+    "check_steps",
+    "MAX_POINTS",
+    "MAX_STEPS",
+    "MAX_SWEEP_STATES",
+    "MAX_BINS",
+    "MAX_WORST",
+    "MAX_CHUNK_SIZE",
+    "MAX_BUDGET",
+    "MAX_WORKERS",
+    "MAX_INSTANTS",
+    "MAX_REFINE_LEVELS",
+    "MAX_REFINE_POINTS",
+    "MAX_LINE_CHARS",
+    "MAX_POLICY_BYTES",
 ]
 
 SYMMETRY_RTOL = 1e-9
@@ -296,3 +314,211 @@ def check_fraction(name: str, value, *, allow_zero: bool = False) -> float:
         interval = "[0, 1]" if allow_zero else "(0, 1]"
         raise ValueError(f"{name} must lie in {interval}, got {value!r}")
     return v
+
+
+# --- One number grammar: command-line values and CSV cells -------------------------------
+
+_DECIMAL = r"(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+_NUMBER = re.compile(rf"[+-]?{_DECIMAL}")
+_INTEGER = re.compile(r"[+-]?[0-9]+")
+_PI = re.compile(rf"([+-]?)pi(?:([*/])({_DECIMAL}))?", re.IGNORECASE)
+_NON_FINITE = re.compile(r"[+-]?(?:inf|infinity|nan)", re.IGNORECASE)
+_SHOWN = 40
+"""Characters of a bad value quoted in an error message (a cell can be 128 KiB long)."""
+
+
+def _shown(text: str) -> str:
+    return repr(text if len(text) <= _SHOWN else text[:_SHOWN] + "...")
+
+
+def parse_number(text: str, *, finite: bool = True) -> float:
+    """Read one number of the grammar shared by the command line and the CSV files.
+
+    The grammar, around optional blanks: an ASCII decimal literal with an
+    optional sign and exponent (``-1.5``, ``.5``, ``2e-3``), or a multiple of
+    pi: ``pi``, ``-pi``, ``pi/2``, ``-pi*0.25`` (one sign, in front; the factor
+    an unsigned decimal literal; ``pi`` in any case).  Not numbers: ``1_0``
+    (which ``float`` would read as 10), ``+-pi``, ``pi/inf``, ``pi/0``,
+    non-ASCII digits, expressions of any other form.
+
+    Parameters
+    ----------
+    text : str
+    finite : bool, default True
+        Reject ``inf``, ``nan`` and values that overflow (``1e400``,
+        ``pi*1e308``) as "not a finite number".  With False the words
+        ``inf``/``infinity``/``nan`` are read as such, for a caller whose own
+        check names the option and its range.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        ``'<text>' is not a number`` or ``'<text>' is not a finite number``
+        (the text quoted, cut after 40 characters).
+
+    Examples
+    --------
+    >>> parse_number("-pi/2") == -math.pi / 2, parse_number(" 2.5e1 ")
+    (True, 25.0)
+    """
+    t = text.strip()
+    if _NUMBER.fullmatch(t):
+        value = float(t)
+    elif (pi := _PI.fullmatch(t)) is not None:
+        sign, op, factor = pi.groups()
+        value = math.pi
+        if op == "*":
+            value *= float(factor)
+        elif op == "/":
+            if float(factor) == 0.0:
+                raise ValueError(f"{_shown(t)} is not a number (division by zero)")
+            value /= float(factor)
+        value = -value if sign == "-" else value
+    elif _NON_FINITE.fullmatch(t):
+        if finite:
+            raise ValueError(f"{_shown(t)} is not a finite number")
+        return float(t)
+    else:
+        raise ValueError(f"{_shown(t)} is not a number")
+    if finite and not math.isfinite(value):
+        raise ValueError(f"{_shown(t)} is not a finite number")
+    return value
+
+
+def parse_count(text: str) -> int:
+    """Read a whole number: ASCII digits with an optional sign, or an integral number
+    of :func:`parse_number`'s grammar (``1e6``); ``1_000`` and ``2.5`` are refused.
+
+    Raises
+    ------
+    ValueError
+        ``'<text>' is not a whole number``.
+    """
+    t = text.strip()
+    if _INTEGER.fullmatch(t):
+        return int(t)
+    if _NUMBER.fullmatch(t):
+        value = float(t)
+        if math.isfinite(value) and value == int(value):
+            return int(value)
+    raise ValueError(f"{_shown(t)} is not a whole number")
+
+
+# --- Resource bounds: the largest size a user may ask for, and why ------------------------
+#
+# Every count, size or duration a user can type (command-line options and the matching
+# library arguments) is checked against one of these before anything is allocated or
+# started.  Each limit is far above any use the package was written for, and low enough
+# that the work it allows fits in memory and finishes within about a day.
+
+MAX_POINTS = 100_000
+"""Samples of a self-motion (``posture --points`` per branch, ``--max-points``): the
+posture search keeps every sampled polytope, about 2.5 kB each; 100 000 points on both
+branches of the planar arm take about 20 s and 0.5 GB."""
+
+MAX_STEPS = 10_000_000
+"""States of one sequence held in memory: simulated steps (``duration / dt``; 10^4 s at
+the default step, 60 n bytes per step of logs) and rows of a trajectory CSV file."""
+
+MAX_SWEEP_STATES = 10**10
+"""States of one sweep (``--samples``, ``--grid K`` gives K^n): about a week on one core
+for a 7-joint arm, a few hours on a cluster.  A sweep keeps only statistics, so the
+bound is on time, not memory."""
+
+MAX_BINS = 10_000
+"""Histogram bins of a sweep: a histogram with more bars is unreadable and slow to draw."""
+
+MAX_WORST = 100_000
+"""Worst states a sweep keeps and lists (``--worst``): a list, not a copy of the sweep."""
+
+MAX_CHUNK_SIZE = 100_000
+"""States analysed in one batch (``--chunk-size``): about 10 kB each for a 7-joint arm, so
+1 GB at this size; larger chunks are no faster."""
+
+MAX_BUDGET = 1_000_000
+"""Rollouts of a policy search (``lift --budget``) and its population size: about a day
+on one core for the 5 s lift."""
+
+MAX_WORKERS = 256
+"""Processes started on this machine (``lift --workers``, ``sweep --workers``): each loads
+numpy and pinocchio; more than this exhausts memory before it helps."""
+
+MAX_INSTANTS = 100
+"""Instants at which ``trajectory --instants`` draws a polytope: one figure and four files
+each."""
+
+MAX_REFINE_LEVELS = 50
+"""Levels of a posture refinement: the bracket shrinks by about ``points / 2`` per level,
+so 50 levels are far below double precision."""
+
+MAX_REFINE_POINTS = 1_000
+"""Points per level of a posture refinement."""
+
+MAX_LINE_CHARS = 1 << 20
+"""Characters of one line of a states CSV file (1 MiB): a row of a robot's states is a
+few hundred characters; a longer line (e.g. from a binary file) is refused before it is
+split into cells."""
+
+MAX_POLICY_BYTES = 1 << 20
+"""Size of a policy JSON file (1 MiB); a policy is a few kB."""
+
+
+def check_count(name: str, value, *, maximum: int, why: str = "", minimum: int = 1) -> int:
+    """Return ``value`` as an ``int`` in ``[minimum, maximum]``; the message says the limit and why.
+
+    Parameters
+    ----------
+    name : str
+        Argument name used in the error message.
+    value : int-like
+        Booleans and fractions are refused.
+    maximum : int
+        One of the ``MAX_*`` bounds of this module.
+    why : str, optional
+        The reason for the bound, quoted in parentheses after it.
+    minimum : int, default 1
+
+    Raises
+    ------
+    ValueError
+        ``name must be an integer >= minimum, got ...`` or
+        ``name must be at most maximum (why), got ...``.
+    """
+    kind = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be {kind}, got {value!r}")
+    try:
+        as_int = int(value)
+        exact = as_int == value
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name} must be {kind}, got {value!r}") from None
+    if not exact or as_int < minimum:
+        raise ValueError(f"{name} must be {kind}, got {value!r}")
+    if as_int > maximum:
+        reason = f" ({why})" if why else ""
+        raise ValueError(f"{name} must be at most {maximum:,}{reason}, got {as_int:,}")
+    return as_int
+
+
+def check_steps(duration: float, dt: float, *, maximum: int = MAX_STEPS) -> int:
+    """The number of steps ``round(duration / dt)`` of a fixed-step run, at most ``maximum``.
+
+    ``duration`` and ``dt`` are finite positive numbers (checked by the caller);
+    the ratio may still overflow (``1e308 / 1e-10``), which counts as too many.
+
+    Raises
+    ------
+    ValueError
+        Saying the limit, the memory it stands for and the ratio asked for.
+    """
+    ratio = duration / dt
+    if not ratio <= maximum + 0.5:  # also inf
+        raise ValueError(
+            f"duration / dt must be at most {maximum:.0e} steps (the logs take 60 n bytes "
+            f"per step), got {duration:g} s / {dt:g} s = {ratio:.3g}"
+        )
+    return round(ratio)

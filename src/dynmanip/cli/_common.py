@@ -16,6 +16,8 @@ __all__ = [
     "add_robot_arguments",
     "robot_from_args",
     "vector_arg",
+    "number_arg",
+    "count_arg",
     "dump_json",
     "format_vector",
     "option_names",
@@ -27,46 +29,29 @@ class CLIError(ValueError):
 
 
 def parse_vector(text: str, name: str | None = "vector") -> np.ndarray:
-    """Parse ``"1.5,-0.2, 3"`` (commas and/or spaces) into a float vector.
+    """Parse ``"1.5,-0.2, 3"`` (commas and/or spaces) into a finite float vector.
 
-    Also accepts ``pi`` multiples such as ``pi/2`` or ``-pi/2`` for convenience.
+    Each entry follows the package's one number grammar
+    (:func:`dynmanip._validation.parse_number`, shared with the CSV reader):
+    decimal literals and multiples of pi such as ``pi/2`` or ``-pi/2``.
     Error messages start with ``name:`` unless ``name`` is None.
     """
+    from .._validation import parse_number
+
     where = f"{name}: " if name else ""
+    shown = text if len(text) <= 80 else text[:80] + "..."
     fields = [f.strip() for f in text.split(",")] if "," in text else text.split()
     if not text.strip():
-        raise CLIError(f"{where}expected comma-separated numbers, got {text!r}")
+        raise CLIError(f"{where}expected comma-separated numbers, got {shown!r}")
     if any(not f for f in fields):
-        raise CLIError(f"{where}empty entry in {text!r}")
-    parts = [p for f in fields for p in f.split()]
+        raise CLIError(f"{where}empty entry in {shown!r}")
     values = []
-    for p in parts:
+    for p in (p for f in fields for p in f.split()):
         try:
-            if "_" in p:  # float() would read "1_0" as 10
-                raise ValueError(p)
-            values.append(_parse_number(p))
-        except (ValueError, ZeroDivisionError, OverflowError):
-            raise CLIError(f"{where}{p!r} is not a number (in {text!r})") from None
-    arr = np.array(values, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise CLIError(f"{where}values must be finite, got {text!r}")
-    return arr
-
-
-def _parse_number(token: str) -> float:
-    t = token.strip().lower()
-    sign = -1.0 if t.startswith("-") else 1.0
-    body = t.lstrip("+-")
-    if body.startswith("pi"):
-        rest = body[2:]
-        if rest == "":
-            return sign * math.pi
-        if rest.startswith("/"):
-            return sign * math.pi / float(rest[1:])
-        if rest.startswith("*"):
-            return sign * math.pi * float(rest[1:])
-        raise ValueError(token)
-    return float(t)
+            values.append(parse_number(p))
+        except ValueError as exc:
+            raise CLIError(f"{where}{exc} (in {shown!r})") from None
+    return np.array(values, dtype=float)
 
 
 def vector_arg(name: str):
@@ -79,6 +64,38 @@ def vector_arg(name: str):
             raise argparse.ArgumentTypeError(str(exc)) from None
 
     convert.__name__ = name  # argparse shows this name in its messages
+    return convert
+
+
+def number_arg(name: str):
+    """An argparse ``type=`` for one number of the package's grammar (``2.5``, ``pi/2``).
+
+    ``inf`` and ``nan`` pass, so that the option's own check names its range
+    (``--speed must be a finite non-negative number ...``).
+    """
+    from .._validation import parse_number
+
+    def convert(text: str) -> float:
+        try:
+            return parse_number(text, finite=False)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = name
+    return convert
+
+
+def count_arg(name: str):
+    """An argparse ``type=`` for a whole number (``800``, ``-1``, ``1e6``; not ``1_0``, ``2.5``)."""
+    from .._validation import parse_count
+
+    def convert(text: str) -> int:
+        try:
+            return parse_count(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = name
     return convert
 
 
@@ -115,10 +132,16 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
         help="symmetric torque limits N m, comma-separated (default: from the model)",
     )
     group.add_argument(
-        "--gravity", type=float, default=9.81, help="gravitational acceleration m/s^2 (9.81)"
+        "--gravity",
+        type=number_arg("--gravity"),
+        default=9.81,
+        help="gravitational acceleration m/s^2 (9.81)",
     )
     group.add_argument(
-        "--payload", type=float, default=0.0, help="point payload at the tip, kg (planar arms)"
+        "--payload",
+        type=number_arg("--payload"),
+        default=0.0,
+        help="point payload at the tip, kg (planar arms)",
     )
 
 

@@ -9,7 +9,7 @@ import os
 import shlex
 from pathlib import Path
 
-from ._common import CLIError, option_names
+from ._common import CLIError, count_arg, number_arg, option_names
 
 
 def register(sub) -> None:
@@ -26,9 +26,13 @@ def register(sub) -> None:
             "success criterion, and OUT/learning_curve.csv."
         ),
     )
-    parser.add_argument("--payload", type=float, default=6.5, help="payload at the tip, kg (6.5)")
+    parser.add_argument(
+        "--payload", type=number_arg("--payload"), default=6.5, help="payload at the tip, kg (6.5)"
+    )
     parser.add_argument("--robot", default="chiacchio3", help="a named planar robot (chiacchio3)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the search (0)")
+    parser.add_argument(
+        "--seed", type=count_arg("--seed"), default=0, help="seed of the search (0)"
+    )
     parser.add_argument("--out", default=None, help="output folder (required unless --check)")
     parser.add_argument(
         "--check",
@@ -38,13 +42,13 @@ def register(sub) -> None:
     )
     parser.add_argument(
         "--budget",
-        type=int,
+        type=count_arg("--budget"),
         default=4000,
         help="rollouts to spend on the search (4000; rounded up to whole generations)",
     )
     parser.add_argument(
         "--workers",
-        type=int,
+        type=count_arg("--workers"),
         default=None,
         help="processes for the rollouts (default: the number of cores)",
     )

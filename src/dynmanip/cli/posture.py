@@ -9,8 +9,10 @@ import numpy as np
 from ._common import (
     CLIError,
     add_robot_arguments,
+    count_arg,
     dump_json,
     format_vector,
+    number_arg,
     option_names,
     robot_from_args,
     vector_arg,
@@ -44,16 +46,19 @@ def register(sub) -> None:
     )
     parser.add_argument(
         "--drive-joint",
-        type=int,
+        type=count_arg("--drive-joint"),
         default=1,
         help="joint (1-based) that drives the self-motion (default: 1)",
     )
     parser.add_argument(
-        "--speed", type=float, default=1.0, help="speed of the drive joint, rad/s (default: 1)"
+        "--speed",
+        type=number_arg("--speed"),
+        default=1.0,
+        help="speed of the drive joint, rad/s (default: 1)",
     )
     parser.add_argument(
         "--points",
-        type=int,
+        type=count_arg("--points"),
         default=800,
         help="closed form: joint-1 samples per branch, ends excluded (default: 800)",
     )
@@ -69,13 +74,13 @@ def register(sub) -> None:
     )
     parser.add_argument(
         "--step",
-        type=float,
+        type=number_arg("--step"),
         default=0.02,
         help="continuation: step along the self-motion in joint space, rad (default: 0.02)",
     )
     parser.add_argument(
         "--max-points",
-        type=int,
+        type=count_arg("--max-points"),
         default=5000,
         help="continuation: largest number of points traced (default: 5000)",
     )

@@ -6,7 +6,15 @@ import argparse
 import sys
 from pathlib import Path
 
-from ._common import CLIError, add_robot_arguments, option_names, robot_from_args, vector_arg
+from ._common import (
+    CLIError,
+    add_robot_arguments,
+    count_arg,
+    number_arg,
+    option_names,
+    robot_from_args,
+    vector_arg,
+)
 
 
 def register(sub) -> None:
@@ -24,24 +32,41 @@ def register(sub) -> None:
     )
     add_robot_arguments(parser)
     mode = parser.add_mutually_exclusive_group(required=True)
-    mode.add_argument("--grid", type=int, default=None, metavar="K", help="points per joint")
-    mode.add_argument("--samples", type=int, default=None, metavar="N", help="uniform samples")
-    parser.add_argument("--seed", type=int, default=0, help="seed of samples/directions (0)")
-    parser.add_argument("--speed", type=float, default=1.0, help="joint speed |qd| rad/s (1.0)")
+    mode.add_argument(
+        "--grid", type=count_arg("--grid"), default=None, metavar="K", help="points per joint"
+    )
+    mode.add_argument(
+        "--samples", type=count_arg("--samples"), default=None, metavar="N", help="uniform samples"
+    )
+    parser.add_argument(
+        "--seed", type=count_arg("--seed"), default=0, help="seed of samples/directions (0)"
+    )
+    parser.add_argument(
+        "--speed", type=number_arg("--speed"), default=1.0, help="joint speed |qd| rad/s (1.0)"
+    )
     parser.add_argument(
         "--direction",
         type=vector_arg("--direction"),
         default=None,
         help="joint-space direction of qd, n entries (default: random per state)",
     )
-    parser.add_argument("--bins", type=int, default=40, help="histogram bins (40)")
+    parser.add_argument("--bins", type=count_arg("--bins"), default=40, help="histogram bins (40)")
     parser.add_argument(
-        "--r-max", type=float, default=None, help="upper histogram edge m/s^2 (default: auto)"
+        "--r-max",
+        type=number_arg("--r-max"),
+        default=None,
+        help="upper histogram edge m/s^2 (default: auto)",
     )
-    parser.add_argument("--worst", type=int, default=10, help="worst states to list (10)")
-    parser.add_argument("--chunk-size", type=int, default=4096, help="states per chunk (4096)")
+    parser.add_argument(
+        "--worst", type=count_arg("--worst"), default=10, help="worst states to list (10)"
+    )
+    parser.add_argument(
+        "--chunk-size", type=count_arg("--chunk-size"), default=4096, help="states per chunk (4096)"
+    )
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, help="start a local Dask cluster")
+    where.add_argument(
+        "--workers", type=count_arg("--workers"), default=None, help="start a local Dask cluster"
+    )
     where.add_argument("--scheduler", default=None, help="address of a Dask scheduler")
     parser.add_argument("--out", required=True, type=Path, help="output directory")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")

@@ -12,6 +12,7 @@ from ._common import (
     add_robot_arguments,
     dump_json,
     format_vector,
+    number_arg,
     option_names,
     robot_from_args,
     vector_arg,
@@ -35,13 +36,13 @@ def register(sub) -> None:
     parser.add_argument("--q", required=True, type=vector_arg("--q"), help="joint positions")
     parser.add_argument(
         "--speed",
-        type=float,
+        type=number_arg("--speed"),
         default=1.0,
         help="joint speed bound v = |qd| for the robust radius and the bias set (1.0)",
     )
     parser.add_argument(
         "--fraction",
-        type=float,
+        type=number_arg("--fraction"),
         default=0.5,
         help="fraction of the stationary radius the safe speed keeps, in (0, 1] (0.5)",
     )

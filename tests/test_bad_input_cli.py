@@ -1,0 +1,94 @@
+"""A corpus of bad input (issue 10): each case is one line on stderr and exit status 2 from
+the command line, or the documented exception from the library.
+
+Cases are grouped by what they exercise: the one number grammar, trajectory CSV files,
+policy files, resource bounds, output that cannot be written, Dask schedulers that do
+not answer, and what a failed run leaves behind.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dynmanip.cli import main
+
+DATA = Path(__file__).parent / "data"
+SRC = Path(__file__).resolve().parents[1] / "src"
+POLICY = SRC / "dynmanip" / "data" / "case_c_policy.json"
+CASE_A = ["--q", "pi/2,-pi/2,-pi/2"]
+POSTURE = ["--q", "1.5708,-1.5708,-1.5708", "--direction", "-1,0"]
+
+
+def one_error_line(capsys, argv: list[str], needle: str) -> str:
+    """Run the command line in-process; assert exit 2, no stdout and one line on stderr."""
+    code = main(argv)
+    captured = capsys.readouterr()
+    assert code == 2, (code, captured.err)
+    assert captured.out == ""
+    assert captured.err.count("\n") == 1 and captured.err.endswith("\n"), captured.err
+    assert "Traceback" not in captured.err
+    assert needle in captured.err, captured.err
+    return captured.err
+
+
+def run_module(*argv: str, cwd: Path | None = None, env: dict | None = None, **kwargs):
+    """``python -m dynmanip ARGV`` in a fresh interpreter with buffered stdout."""
+    environ = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(SRC), environ.get("PYTHONPATH")]))
+    environ["MPLBACKEND"] = "Agg"
+    environ.update(env or {})
+    return subprocess.run(
+        [sys.executable, "-m", "dynmanip", *argv],
+        capture_output=kwargs.pop("capture_output", True),
+        text=True,
+        cwd=cwd,
+        env=environ,
+        timeout=kwargs.pop("timeout", 120),
+        **kwargs,
+    )
+
+
+# --- One number grammar (item 16) ----------------------------------------------------
+
+NUMBER_CASES = [
+    # expressions of inf, or with two signs, used to be read as 0 and pi
+    (["analyze", "--q", "pi/inf,0,0"], "'pi/inf' is not a number"),
+    (["analyze", "--q", "+-pi,0,0"], "'+-pi' is not a number"),
+    (["analyze", "--q", "+-1,0,0"], "'+-1' is not a number"),
+    (["analyze", "--q", "pi/-2,0,0"], "'pi/-2' is not a number"),
+    (["analyze", "--q", "pi*1e308,0,0"], "'pi*1e308' is not a finite number"),
+    (["analyze", "--q", "1e400,0,0"], "'1e400' is not a finite number"),
+    (["analyze", "--q", "1,inf,0"], "'inf' is not a finite number"),
+    (["analyze", "--q", "\u0661,0,0"], "is not a number"),  # an Arabic-Indic digit one
+    (["analyze", "--q", "0x1,0,0"], "'0x1' is not a number"),
+    # scalar and whole-number options follow the same grammar
+    (["analyze", *CASE_A, "--gravity", "9_81"], "'9_81' is not a number"),
+    (["analyze", *CASE_A, "--payload", "pi/inf"], "'pi/inf' is not a number"),
+    (["velocity", *CASE_A, "--speed", "1_0"], "'1_0' is not a number"),
+    (["posture", *POSTURE, "--points", "1_0"], "'1_0' is not a whole number"),
+    (["posture", *POSTURE, "--points", "2.5"], "'2.5' is not a whole number"),
+    (["sweep", "--samples", "1_000", "--out", "never"], "'1_000' is not a whole number"),
+]
+
+
+@pytest.mark.parametrize(("argv", "needle"), NUMBER_CASES)
+def test_number_grammar_errors(capsys, argv, needle):
+    one_error_line(capsys, argv, needle)
+
+
+def test_the_grammar_accepts_what_the_readme_shows(capsys):
+    assert main(["analyze", "--q", "-pi/2,+pi*0.5,PI", "--qd", ".5,1e0,-2.", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    np.testing.assert_allclose(data["q"], [-math.pi / 2, math.pi / 2, math.pi])
+    np.testing.assert_allclose(data["qd"], [0.5, 1.0, -2.0])
+    # whole numbers may be written in exponent form
+    assert main(["posture", *POSTURE, "--points", "2e2", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["points"] == 400
