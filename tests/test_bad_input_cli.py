@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -92,3 +93,71 @@ def test_the_grammar_accepts_what_the_readme_shows(capsys):
     # whole numbers may be written in exponent form
     assert main(["posture", *POSTURE, "--points", "2e2", "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["points"] == 400
+
+
+# --- Trajectory CSV files (item 5) -----------------------------------------------------
+
+
+def _csv(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "bad.csv"
+    path.write_text(text)
+    return path
+
+
+CSV_CASES = [
+    ("t,q1,q2,q3\n0,1,2,3\n1," + "1" * 200_000 + ",2,3\n", "line 3 (data row 2): a cell is longer"),
+    ("t,q1," + "q" * 200_000 + ",q3\n0,1,2,3\n", "line 1 (the header): a cell is longer"),
+    ("t,q1,q2,q3\n0,1,2,3\n" + "1," * 600_000 + "1\n", "line 3 is longer than 1,048,576"),
+    ("t,q1,q2,q3\n0,1,2,3\n1,1\x002,2,3\n", "column q1: '1\\x002' is not a number"),
+    (
+        ",".join(["t", "q1", "q2", "q3", *(f"x{i}" for i in range(100_000))]) + "\n",
+        "unexpected x0, x1, x2, x3, x4 and 99,995 more",
+    ),
+    ("t,q1,q2,q3," + ",".join(["q1"] * 10) + "\n", "repeated columns q1\n"),
+    ("t,q1,q2,q3,\n0,1,2,3,4\n", "unexpected ''"),
+    ("t,q1,q2,q3\n0,1,2,1_0\n", "column q3: '1_0' is not a number"),
+]
+
+
+@pytest.mark.parametrize(("text", "needle"), CSV_CASES, ids=range(len(CSV_CASES)))
+def test_trajectory_csv_errors(tmp_path, capsys, text, needle):
+    path = _csv(tmp_path, text)
+    argv = ["trajectory", "--input", str(path), "--out", str(tmp_path / "out")]
+    err = one_error_line(capsys, argv, needle.rstrip("\n"))
+    assert len(err) < 400  # no cell and no column list is echoed whole
+    assert not (tmp_path / "out").exists()
+
+
+def test_header_check_is_linear_in_the_number_of_columns(tmp_path):
+    """100 000 unknown columns are reported in well under a second (it took over a minute)."""
+    import time
+
+    from dynmanip.states import States, StatesFileError
+
+    path = _csv(tmp_path, ",".join(["t", *(f"x{i}" for i in range(100_000))]) + "\n0\n")
+    start = time.perf_counter()
+    with pytest.raises(StatesFileError, match="and 99,995 more"):
+        States.read_csv(path, 7)
+    assert time.perf_counter() - start < 2.0
+
+
+def test_binary_and_endless_inputs_are_refused_without_reading_them_whole(tmp_path, capsys):
+    argv = ["trajectory", "--input", "/dev/zero", "--out", str(tmp_path / "out")]
+    one_error_line(capsys, argv, "is longer than")
+
+
+def test_csv_cells_use_the_same_grammar(tmp_path):
+    from dynmanip.states import States, StatesFileError
+
+    good = tmp_path / "pi.csv"
+    good.write_text("t,q1\n0,pi/2\n1,-pi*0.5\n2,.5e1\n")
+    np.testing.assert_allclose(States.read_csv(good, 1).q[:, 0], [math.pi / 2, -math.pi / 2, 5])
+    for cell, kind in [
+        ("1_0", "not a number"),
+        ("+-pi", "not a number"),
+        ("pi/inf", "not a number"),
+    ]:
+        bad = tmp_path / "bad.csv"
+        bad.write_text(f"t,q1\n0,1\n1,{cell}\n")
+        with pytest.raises(StatesFileError, match=f"column q1: '{re.escape(cell)}' is {kind}"):
+            States.read_csv(bad, 1)

@@ -8,14 +8,17 @@ analyses any of them with the batched kernel.
 The CSV format (read by :meth:`States.read_csv`, written by
 :meth:`States.write_csv`, used by ``dynmanip trajectory``): a header row with
 ``t, q1..qn`` and optionally ``qd1..qdn``, in any order, one state per row,
-every cell a finite number.
+every cell a finite number (decimal, or a multiple of pi such as ``pi/2``).
 Without ``qd`` columns the velocities are ``np.gradient(q, t)``.
 """
 
 from __future__ import annotations
 
 import csv
+import itertools
 import math
+from array import array
+from collections import Counter
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,12 +26,12 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_matrix, check_vector
+from ._validation import MAX_LINE_CHARS, MAX_STEPS, check_matrix, check_vector, parse_number
 
 __all__ = ["States", "StatesFileError", "analyze_along"]
 
-_MAX_LISTED = 8
-"""Column names listed in an error message before "...": headers can be long."""
+_MAX_LISTED = 5
+"""Column names listed in an error message before "and N more": headers can be long."""
 
 
 class StatesFileError(ValueError):
@@ -99,10 +102,15 @@ class States:
     def read_csv(cls, path: str | Path, n: int) -> States:
         """Read ``t, q1..qn[, qd1..qdn]`` from a CSV file with a header row.
 
-        Columns may come in any order; every cell must be a finite number
-        (a leading byte-order mark is ignored).  Without qd columns the
-        velocities are ``np.gradient(q, t, axis=0)`` (second-order central
-        differences inside, first-order at the ends).
+        Columns may come in any order; every cell must be a finite number of
+        the package's one number grammar (:func:`~dynmanip._validation.parse_number`:
+        decimal literals and multiples of pi, not ``1_0``); a leading
+        byte-order mark is ignored.  Without qd columns the velocities are
+        ``np.gradient(q, t, axis=0)`` (second-order central differences
+        inside, first-order at the ends).  At most
+        :data:`~dynmanip._validation.MAX_STEPS` data rows and lines of at most
+        :data:`~dynmanip._validation.MAX_LINE_CHARS` characters are read; the
+        file is parsed row by row into one float array.
 
         Raises
         ------
@@ -111,49 +119,21 @@ class States:
         """
         path = Path(path)
         name = path.name
-        q_cols = [f"q{i}" for i in range(1, n + 1)]
-        qd_cols = [f"qd{i}" for i in range(1, n + 1)]
-        expected = f"t, q1..q{n}[, qd1..qd{n}]"
         try:
             with path.open(newline="", encoding="utf-8-sig") as fh:  # a BOM is not part of "t"
-                rows = list(_rows(fh, name))
+                rows = _rows(csv.reader(_lines(fh, name)), name)
+                header = next(rows, None)
+                if header is None or not any(cell.strip() for cell in header):
+                    raise StatesFileError(
+                        f"{name}: empty file; expected a header row {_expected(n)}"
+                    )
+                header = [cell.strip() for cell in header]
+                wanted, columns = _columns(header, n, name)
+                arr = _data(rows, header, wanted, columns, name)
         except OSError as exc:
             raise StatesFileError(f"cannot read {path}: {exc.strerror or exc}") from None
         except UnicodeDecodeError:
             raise StatesFileError(f"{name}: not a text CSV file") from None
-        if not rows or not any(cell.strip() for cell in rows[0]):
-            raise StatesFileError(f"{name}: empty file; expected a header row {expected}")
-        header = [cell.strip() for cell in rows[0]]
-        seen: set[str] = set()
-        dupes = sorted({h for h in header if h in seen or seen.add(h)})
-        if dupes:
-            raise StatesFileError(f"{name}: repeated columns {_listed(dupes)}")
-        present = set(header)
-        has_qd = not present.isdisjoint(qd_cols)
-        wanted = ["t", *q_cols, *(qd_cols if has_qd else [])]
-        missing = [c for c in wanted if c not in present]
-        extra = [c for c in header if c not in set(wanted)]
-        if missing or extra:
-            parts = [f"missing {_listed(missing)}"] if missing else []
-            parts += [f"unexpected {_listed(extra)}"] if extra else []
-            raise StatesFileError(
-                f"{name}: expected columns {expected} for a {n}-joint robot; {'; '.join(parts)}"
-            )
-        index = {h: i for i, h in enumerate(header)}
-        columns = [index[c] for c in wanted]
-        data = []
-        for line_no, row in enumerate(rows[1:], start=2):
-            if not any(cell.strip() for cell in row):
-                continue  # blank line
-            if len(row) != len(header):
-                raise StatesFileError(
-                    f"{name}: line {line_no} (data row {line_no - 1}) has {len(row)} cells, "
-                    f"the header has {len(header)}"
-                )
-            data.append([_number(row[i], name, line_no, wanted[j]) for j, i in enumerate(columns)])
-        if not data:
-            raise StatesFileError(f"{name}: no data rows after the header")
-        arr = np.array(data)
         t, q = arr[:, 0], arr[:, 1 : n + 1]
         bad = np.flatnonzero(np.diff(t) <= 0)
         if bad.size:
@@ -162,7 +142,7 @@ class States:
                 f"{name}: column t must increase strictly; data row {k + 1} has t = {t[k]:g} "
                 f"after t = {t[k - 1]:g}"
             )
-        if has_qd:
+        if len(wanted) > n + 1:
             return cls(t=t, q=q, qd=arr[:, n + 1 :])
         if t.size < 2:
             raise StatesFileError(
@@ -189,36 +169,110 @@ class States:
         return write_csv(Path(path), {**self.columns(), **(extra or {})})
 
 
-def _rows(fh, name: str):
+def _expected(n: int) -> str:
+    return f"t, q1..q{n}[, qd1..qd{n}]"
+
+
+def _lines(fh, name: str):
+    """The file's lines, refusing one longer than MAX_LINE_CHARS before csv splits it."""
+    for number in itertools.count(1):
+        line = fh.readline(MAX_LINE_CHARS + 1)
+        if not line:
+            return
+        if len(line) > MAX_LINE_CHARS and not line.endswith("\n"):
+            raise StatesFileError(
+                f"{name}: line {number} is longer than {MAX_LINE_CHARS:,} characters "
+                "(a row of states is a few hundred; is this a CSV file?)"
+            )
+        yield line
+
+
+def _rows(reader, name: str):
     """CSV rows; a cell over the csv module's size limit is reported, not raised as csv.Error."""
-    reader = csv.reader(fh)
     while True:
         try:
             row = next(reader)
         except StopIteration:
             return
         except csv.Error as exc:
-            raise StatesFileError(f"{name}: line {reader.line_num}: {exc}") from None
+            line = reader.line_num
+            where = f"line {line} ({'the header' if line == 1 else f'data row {line - 1}'})"
+            if "field limit" in str(exc):
+                raise StatesFileError(
+                    f"{name}: {where}: a cell is longer than {csv.field_size_limit():,} characters"
+                ) from None
+            raise StatesFileError(f"{name}: {where}: {exc}") from None
         yield row
 
 
+def _columns(header: list[str], n: int, name: str) -> tuple[list[str], list[int]]:
+    """The columns to read (t, q, and qd when present) and their positions; linear in the
+    number of columns."""
+    counts = Counter(header)
+    dupes = sorted(h for h, c in counts.items() if c > 1)
+    if dupes:
+        raise StatesFileError(f"{name}: repeated columns {_listed(dupes)}")
+    q_cols = [f"q{i}" for i in range(1, n + 1)]
+    qd_cols = [f"qd{i}" for i in range(1, n + 1)]
+    has_qd = any(c in counts for c in qd_cols)
+    wanted = ["t", *q_cols, *(qd_cols if has_qd else [])]
+    known = set(wanted)
+    missing = [c for c in wanted if c not in counts]
+    extra = [c for c in header if c not in known]
+    if missing or extra:
+        parts = [f"missing {_listed(missing)}"] if missing else []
+        parts += [f"unexpected {_listed(extra)}"] if extra else []
+        raise StatesFileError(
+            f"{name}: expected columns {_expected(n)} for a {n}-joint robot; {'; '.join(parts)}"
+        )
+    index = {h: i for i, h in enumerate(header)}
+    return wanted, [index[c] for c in wanted]
+
+
+def _data(rows, header: list[str], wanted: list[str], columns: list[int], name: str):
+    """The wanted columns of every data row, as one (rows, columns) float array."""
+    data = array("d")
+    count = 0
+    width = len(header)
+    for line_no, row in enumerate(rows, start=2):
+        if not any(cell.strip() for cell in row):
+            continue  # blank line
+        if len(row) != width:
+            raise StatesFileError(
+                f"{name}: line {line_no} (data row {line_no - 1}) has {len(row):,} cells, "
+                f"the header has {width:,}"
+            )
+        count += 1
+        if count > MAX_STEPS:
+            raise StatesFileError(
+                f"{name}: more than {MAX_STEPS:,} data rows (the most states analysed in one "
+                "run); split the file or keep every k-th row"
+            )
+        data.extend(_number(row[i], name, line_no, wanted[j]) for j, i in enumerate(columns))
+    if not count:
+        raise StatesFileError(f"{name}: no data rows after the header")
+    return np.frombuffer(data, dtype=np.float64).reshape(count, len(wanted)).copy()
+
+
 def _number(cell: str, name: str, line_no: int, column: str) -> float:
-    where = f"{name}: line {line_no} (data row {line_no - 1}), column {column}"
-    text = cell.strip()
     try:
-        if "_" in text:  # float() would read "1_0" as 10
-            raise ValueError(text)
-        value = float(text)
-    except ValueError:
-        raise StatesFileError(f"{where}: {text[:40]!r} is not a number") from None
-    if not math.isfinite(value):
-        raise StatesFileError(f"{where}: {text[:40]!r} is not a finite number")
-    return value
+        return parse_number(cell)
+    except ValueError as exc:
+        where = f"{name}: line {line_no} (data row {line_no - 1}), column {column}"
+        raise StatesFileError(f"{where}: {exc}") from None
 
 
 def _listed(names: list[str]) -> str:
-    shown = ", ".join(names[:_MAX_LISTED])
-    return shown + (f", ... ({len(names)} in all)" if len(names) > _MAX_LISTED else "")
+    """The first few names, then how many more: a header can have 100 000 columns."""
+    shown = ", ".join(_short(c) for c in names[:_MAX_LISTED])
+    rest = len(names) - _MAX_LISTED
+    return shown + (f" and {rest:,} more" if rest > 0 else "")
+
+
+def _short(column: str) -> str:
+    if not column:
+        return "''"
+    return column if len(column) <= 40 else column[:40] + "..."
 
 
 def analyze_along(
