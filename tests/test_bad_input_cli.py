@@ -161,3 +161,50 @@ def test_csv_cells_use_the_same_grammar(tmp_path):
         bad.write_text(f"t,q1\n0,1\n1,{cell}\n")
         with pytest.raises(StatesFileError, match=f"column q1: '{re.escape(cell)}' is {kind}"):
             States.read_csv(bad, 1)
+
+
+# --- Policy files (item 6) -------------------------------------------------------------
+
+
+def _policy(tmp_path: Path, text: str | bytes) -> Path:
+    path = tmp_path / "policy.json"
+    path.write_bytes(text if isinstance(text, bytes) else text.encode())
+    return path
+
+
+def _nested_parameter() -> str:
+    data = json.loads(POLICY.read_text())
+    data["policy"]["kp1"] = json.loads("[" * 900 + "]" * 900)
+    return json.dumps(data)
+
+
+POLICY_CASES = [
+    ("[" * 100_000 + "]" * 100_000, "nests arrays or objects too deeply"),
+    ('{"a":' * 50_000 + "1" + "}" * 50_000, "nests arrays or objects too deeply"),
+    (_nested_parameter(), "kp1 must be a list of numbers, got [[[[["),
+    ('{"format": "' + "x" * 100_000 + '"}', "policy format must be"),
+    (b"\xff\xfe{}", "is not UTF-8 text"),
+    (" " * (1 << 20) + "{}", "is larger than 1,048,576 bytes"),
+]
+
+
+@pytest.mark.parametrize(("text", "needle"), POLICY_CASES, ids=range(len(POLICY_CASES)))
+def test_policy_file_errors(tmp_path, capsys, text, needle):
+    err = one_error_line(capsys, ["lift", "--check", str(_policy(tmp_path, text))], needle)
+    assert len(err) < 400
+
+
+def test_policy_from_an_endless_file_is_refused(capsys):
+    one_error_line(capsys, ["lift", "--check", "/dev/zero"], "is larger than")
+
+
+def test_a_byte_order_mark_is_accepted_in_policy_files_as_in_csv_files(tmp_path, capsys):
+    policy = tmp_path / "bom.json"
+    policy.write_bytes(b"\xef\xbb\xbf" + POLICY.read_bytes())
+    assert main(["lift", "--check", str(policy)]) == 0
+    assert "meets the success criterion" in capsys.readouterr().out
+    csv_file = tmp_path / "bom.csv"
+    csv_file.write_bytes(b"\xef\xbb\xbft,q1,q2,q3\n0,1,2,3\n1,1,2,3\n")
+    from dynmanip.states import States
+
+    assert len(States.read_csv(csv_file, 3)) == 2

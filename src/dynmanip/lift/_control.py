@@ -27,6 +27,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._validation import MAX_POLICY_BYTES
+
 __all__ = ["SwitchingPDPolicy", "POLICY_FORMAT"]
 
 POLICY_FORMAT = "dynmanip.switching_pd/1"
@@ -199,7 +201,7 @@ class SwitchingPDPolicy:
             raise ValueError(f"policy must be a JSON object, got {type(data).__name__}")
         fmt = data.get("format")
         if fmt != POLICY_FORMAT:
-            raise ValueError(f"policy format must be {POLICY_FORMAT!r}, got {fmt!r}")
+            raise ValueError(f"policy format must be {POLICY_FORMAT!r}, got {_brief(fmt)}")
         params = data.get("policy")
         if not isinstance(params, dict):
             raise ValueError("policy file has no 'policy' object with the parameters")
@@ -209,7 +211,7 @@ class SwitchingPDPolicy:
         kwargs: dict[str, Any] = {k: params[k] for k in (*_VECTORS, "t_switch")}
         wrap = params.get("wrap", False)
         if not isinstance(wrap, bool):
-            raise ValueError(f"wrap must be true or false, got {wrap!r}")
+            raise ValueError(f"wrap must be true or false, got {_brief(wrap)}")
         kwargs["wrap"] = wrap
         if "tau_min" in data or "tau_max" in data:
             kwargs["tau_min"] = data.get("tau_min")
@@ -239,9 +241,17 @@ class SwitchingPDPolicy:
         """
         path = Path(path)
         try:
-            text = path.read_text(encoding="utf-8")
+            with path.open("rb") as fh:  # at most MAX_POLICY_BYTES + 1: /dev/zero is not read whole
+                raw = fh.read(MAX_POLICY_BYTES + 1)
         except OSError as exc:
-            raise ValueError(f"cannot read policy file {path}: {exc.strerror}") from None
+            raise ValueError(f"cannot read policy file {path}: {exc.strerror or exc}") from None
+        if len(raw) > MAX_POLICY_BYTES:
+            raise ValueError(
+                f"policy file {path} is larger than {MAX_POLICY_BYTES:,} bytes; a policy is a "
+                "few kB of JSON"
+            )
+        try:
+            text = raw.decode("utf-8-sig")  # a byte-order mark is accepted, as in a states CSV
         except UnicodeDecodeError:
             raise ValueError(f"policy file {path} is not UTF-8 text (JSON)") from None
         try:
@@ -249,10 +259,22 @@ class SwitchingPDPolicy:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise ValueError(f"policy file {path} is not valid JSON: {exc}") from None
+        except RecursionError:
+            raise ValueError(
+                f"policy file {path} nests arrays or objects too deeply to be a policy"
+            ) from None
         try:
             return cls.from_dict(data)
         except ValueError as exc:
             raise ValueError(f"policy file {path}: {exc}") from None
+        except RecursionError:
+            raise ValueError(f"policy file {path}: a parameter nests lists too deeply") from None
+
+
+def _brief(value: Any) -> str:
+    """``repr(value)``, cut after 60 characters: a policy file's values can be long."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:60] + "..."
 
 
 def _same(a, b) -> bool:
@@ -273,13 +295,13 @@ def _param_vector(name: str, value: Any, size: int | None = None) -> NDArray[np.
     if isinstance(value, (str, bytes)) or (
         isinstance(value, (list, tuple)) and any(isinstance(v, (bool, str)) for v in value)
     ):
-        raise ValueError(f"{name} must be a list of numbers, got {value!r}")
+        raise ValueError(f"{name} must be a list of numbers, got {_brief(value)}")
     try:
         arr = np.array(value, dtype=np.float64)
     except (TypeError, ValueError, OverflowError):
-        raise ValueError(f"{name} must be a list of numbers, got {value!r}") from None
+        raise ValueError(f"{name} must be a list of numbers, got {_brief(value)}") from None
     if arr.ndim != 1 or arr.size == 0:
-        raise ValueError(f"{name} must be a non-empty list of numbers, got {value!r}")
+        raise ValueError(f"{name} must be a non-empty list of numbers, got {_brief(value)}")
     if size is not None and arr.size != size:
         raise ValueError(f"{name} must have {size} entries, got {arr.size}")
     if not np.all(np.isfinite(arr)):
@@ -289,11 +311,11 @@ def _param_vector(name: str, value: Any, size: int | None = None) -> NDArray[np.
 
 def _param_scalar(name: str, value: Any) -> float:
     if value is None or isinstance(value, (bool, str, bytes)):
-        raise ValueError(f"{name} must be a number, got {value!r}")
+        raise ValueError(f"{name} must be a number, got {_brief(value)}")
     try:
         v = float(value)
     except (TypeError, ValueError, OverflowError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
+        raise ValueError(f"{name} must be a number, got {_brief(value)}") from None
     if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise ValueError(f"{name} must be finite, got {_brief(value)}")
     return v
