@@ -208,3 +208,105 @@ def test_a_byte_order_mark_is_accepted_in_policy_files_as_in_csv_files(tmp_path,
     from dynmanip.states import States
 
     assert len(States.read_csv(csv_file, 3)) == 2
+
+
+# --- Resource bounds (item 4) ----------------------------------------------------------
+
+SIZE_CASES = [
+    (["posture", *POSTURE, "--points", "1000000000"], "--points must be at most 100,000"),
+    (["posture", *POSTURE, "--points", "1e9"], "--points must be at most 100,000"),
+    (["posture", *POSTURE, "--max-points", "1e9"], "--max-points must be at most 100,000"),
+    (["sweep", "--samples", "10", "--bins", "1000000000"], "--bins must be at most 10,000"),
+    (["sweep", "--samples", "1e30"], "--samples must be at most 10,000,000,000"),
+    (["sweep", "--grid", "100000"], "--grid must give at most 1e+10 states"),
+    (["sweep", "--samples", "10", "--worst", "1e9"], "--worst must be at most 100,000"),
+    (["sweep", "--samples", "10", "--chunk-size", "1e9"], "--chunk-size must be at most"),
+    (["sweep", "--samples", "10", "--workers", "100000"], "--workers must be at most 256"),
+    (["lift", "--budget", "1e12"], "--budget must be at most 1,000,000"),
+    (["lift", "--workers", "5000"], "--workers must be at most 256"),
+    (["lift", "--seed", "-1"], "--seed must be a non-negative integer"),
+]
+
+
+@pytest.mark.parametrize(("argv", "needle"), SIZE_CASES)
+def test_sizes_above_their_bound_are_refused_before_any_work(tmp_path, capsys, argv, needle):
+    out = tmp_path / "out"
+    has_out = argv[0] in ("sweep", "lift")
+    one_error_line(capsys, [*argv, *(["--out", str(out)] if has_out else [])], needle)
+    assert not out.exists()
+
+
+def test_trajectory_instants_are_bounded(tmp_path, capsys):
+    path = tmp_path / "traj.csv"
+    path.write_text("t,q1,q2,q3\n0,1,2,3\n1,1,2,3\n")
+    argv = ["trajectory", "--input", str(path), "--out", str(tmp_path / "out")]
+    one_error_line(
+        capsys, [*argv, "--instants", ",".join(["0.5"] * 101)], "--instants must be at most 100"
+    )
+
+
+def _zero(t, q, qd):
+    return np.zeros(3)
+
+
+def _api_cases():
+    from dynmanip.lift import LiftTask, policy_search
+    from dynmanip.redundancy import posture_search, refine_posture
+    from dynmanip.robot import chiacchio3
+    from dynmanip.simulation import simulate
+    from dynmanip.sweep import sweep
+
+    arm = chiacchio3()
+    q = np.array([[1.5708, -1.5708, -1.5708], [1.6, -1.6, -1.4]])
+    task = LiftTask(chiacchio3(payload=6.5))
+    return {
+        "simulate 1e12 s": (
+            lambda: simulate(arm, _zero, [0, 0, 0], duration=1e12),
+            "at most 1e+07",
+        ),
+        "simulate overflowing ratio": (
+            lambda: simulate(arm, _zero, [0, 0, 0], duration=1e308, dt=1e-10),
+            "at most 1e+07",
+        ),
+        "sweep samples": (lambda: sweep(arm, samples=10**30), "samples must be at most"),
+        "sweep grid": (lambda: sweep(arm, grid=10**4), "grid must give at most"),
+        "sweep bins": (lambda: sweep(arm, samples=10, bins=10**9), "bins must be at most"),
+        "sweep worst": (lambda: sweep(arm, samples=10, worst=10**9), "worst must be at most"),
+        "sweep chunk": (
+            lambda: sweep(arm, samples=10, chunk_size=10**9),
+            "chunk_size must be at most",
+        ),
+        "posture refine points": (
+            lambda: posture_search(arm, q, [-1, 0], refine_points=10**9),
+            "refine_points must be at most 1,000",
+        ),
+        "posture refine levels": (
+            lambda: refine_posture(arm, q, 0, [-1, 0], condition="static", levels=10**6),
+            "levels must be at most 50",
+        ),
+        "search budget": (lambda: policy_search(task, budget=10**12), "budget must be at most"),
+        "search workers": (
+            lambda: policy_search(task, budget=10, workers=10**5),
+            "workers must be at most 256",
+        ),
+        "search popsize": (
+            lambda: policy_search(task, budget=10, popsize=10**9),
+            "popsize must be at most",
+        ),
+    }
+
+
+@pytest.mark.parametrize("case", list(_api_cases()))
+def test_library_sizes_above_their_bound_raise_value_error(case):
+    call, match = _api_cases()[case]
+    with pytest.raises(ValueError, match=re.escape(match)):
+        call()
+
+
+def test_the_bounds_live_in_one_place():
+    import dynmanip._validation as v
+    from dynmanip import simulation
+
+    assert simulation.MAX_STEPS is v.MAX_STEPS
+    for name in ("MAX_POINTS", "MAX_SWEEP_STATES", "MAX_BINS", "MAX_BUDGET", "MAX_WORKERS"):
+        assert name in v.__all__ and isinstance(getattr(v, name), int)

@@ -500,7 +500,8 @@ def check_count(name: str, value, *, maximum: int, why: str = "", minimum: int =
         raise ValueError(f"{name} must be {kind}, got {value!r}")
     if as_int > maximum:
         reason = f" ({why})" if why else ""
-        raise ValueError(f"{name} must be at most {maximum:,}{reason}, got {as_int:,}")
+        shown = f"{as_int:,}" if as_int < 10**15 else f"{as_int:.3g}"
+        raise ValueError(f"{name} must be at most {maximum:,}{reason}, got {shown}")
     return as_int
 
 

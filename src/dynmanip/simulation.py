@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_number, check_vector
+from ._validation import MAX_STEPS, check_number, check_steps, check_vector
 from .robot import PlanarChain, torque_limits
 from .states import States
 
@@ -48,9 +48,6 @@ __all__ = [
 
 DEFAULT_DT = 1e-3
 """Default integration (and control) step in s."""
-
-MAX_STEPS = 10_000_000
-"""Most steps one simulation may take (10^4 s at the default step)."""
 
 Policy = Callable[[float, NDArray[np.float64], NDArray[np.float64]], ArrayLike]
 """A torque policy ``tau = policy(t, q, qd)``; its output is saturated by :func:`simulate`."""
@@ -182,7 +179,8 @@ def simulate(
     duration : float
         Simulated time in s, positive.
     dt : float, default 1e-3
-        Step in s, positive and not larger than ``duration``.
+        Step in s, positive and not larger than ``duration``; at most
+        :data:`MAX_STEPS` steps (``duration / dt``), whose logs are held in memory.
     kinematics : bool, default True
         Also log the end-effector position and attained acceleration (the
         learning loop turns this off to save time).
@@ -214,12 +212,7 @@ def simulate(
     dt = check_number("dt", dt, positive=True, unit="s")
     if dt > duration:
         raise ValueError(f"dt must not exceed duration, got dt={dt} > duration={duration}")
-    steps = round(duration / dt)
-    if steps > MAX_STEPS:
-        raise ValueError(
-            f"duration / dt must be at most {MAX_STEPS:.0e} steps (the logs take 60 n bytes per "
-            f"step), got {duration:g} s / {dt:g} s = {steps:.3g}"
-        )
+    steps = check_steps(duration, dt)  # at most MAX_STEPS (10^4 s at the default step)
     k = steps + 1
     lo, hi = torque_limits(robot)
 

@@ -33,7 +33,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_direction, check_number
+from ._validation import (
+    MAX_BINS,
+    MAX_CHUNK_SIZE,
+    MAX_SWEEP_STATES,
+    MAX_WORST,
+    check_count,
+    check_direction,
+    check_number,
+)
 from .analysis import DEFAULT_CHUNK_SIZE, analyze_terms_batch
 
 __all__ = [
@@ -47,6 +55,8 @@ __all__ = [
 ]
 
 DEFAULT_BINS = 40
+
+_STATES_WHY = "about a week of computing on one core"
 
 
 @dataclass(frozen=True)
@@ -299,18 +309,25 @@ def sweep_spec(
     """Validate the sweep options and describe the states (see :func:`sweep`)."""
     if (grid is None) == (samples is None):
         raise ValueError("give exactly one of grid= (points per joint) or samples=")
-    if grid is not None and (isinstance(grid, bool) or int(grid) != grid or grid < 1):
-        raise ValueError(f"grid must be a positive integer, got {grid!r}")
-    bad_samples = isinstance(samples, bool) or int(samples or 0) != samples or samples < 1
-    if samples is not None and bad_samples:
-        raise ValueError(f"samples must be a positive integer, got {samples!r}")
-    if grid is not None and int(grid) ** robot.n > 10**12:
-        raise ValueError(f"grid={grid} gives {int(grid) ** robot.n:.3g} states; use samples=")
+    if grid is not None:
+        grid = check_count("grid", grid, maximum=MAX_SWEEP_STATES)
+        if grid**robot.n > MAX_SWEEP_STATES:
+            raise ValueError(
+                f"grid must give at most {MAX_SWEEP_STATES:.0e} states ({_STATES_WHY}), got "
+                f"{grid}^{robot.n} = {grid**robot.n:.3g}; use samples="
+            )
+    if samples is not None:
+        samples = check_count("samples", samples, maximum=MAX_SWEEP_STATES, why=_STATES_WHY)
     speed = check_number("speed", speed, minimum=0, unit="rad/s")
-    if int(seed) != seed or seed < 0:
+    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    if chunk_size < 1 or chunks_per_block < 1:
-        raise ValueError("chunk_size and chunks_per_block must be positive")
+    chunk_size = check_count(
+        "chunk_size", chunk_size, maximum=MAX_CHUNK_SIZE, why="about 10 kB of memory per state"
+    )
+    if isinstance(chunks_per_block, bool) or int(chunks_per_block) != chunks_per_block:
+        raise ValueError(f"chunks_per_block must be a positive integer, got {chunks_per_block!r}")
+    if chunks_per_block < 1:
+        raise ValueError(f"chunks_per_block must be a positive integer, got {chunks_per_block!r}")
     d = None if direction is None else tuple(check_direction("direction", direction, robot.n))
     lo = np.where(np.isfinite(robot.q_min), robot.q_min, -np.pi)
     hi = np.where(np.isfinite(robot.q_max), robot.q_max, np.pi)
@@ -359,10 +376,12 @@ def run_block(robot, spec: SweepSpec, block: int, edges, worst: int) -> SweepSta
 
 def check_reductions(bins, worst, r_max) -> tuple[int, int]:
     """Validate the histogram and worst-state options of :func:`sweep`; returns (bins, worst)."""
-    if isinstance(bins, bool) or int(bins) != bins or bins < 1:
-        raise ValueError(f"bins must be a positive integer, got {bins!r}")
-    if isinstance(worst, bool) or int(worst) != worst or worst < 0:
-        raise ValueError(f"worst must be a non-negative integer, got {worst!r}")
+    bins = check_count(
+        "bins", bins, maximum=MAX_BINS, why="a histogram with more bars is unreadable"
+    )
+    worst = check_count(
+        "worst", worst, minimum=0, maximum=MAX_WORST, why="a list, not a copy of the sweep"
+    )
     if r_max is not None and not (math.isfinite(r_max) and r_max > 0):
         raise ValueError(f"r_max must be a positive number, got {r_max!r}")
     return int(bins), int(worst)
@@ -405,6 +424,8 @@ def sweep(
         states at the centres of equal cells; the limits themselves are not sampled).
     samples : int, optional
         Number of uniform samples within the joint ranges (give grid or samples).
+        A sweep visits at most :data:`~dynmanip._validation.MAX_SWEEP_STATES`
+        (10^10) states.
     seed : int, default 0
         Seed of the samples and sampled directions; recorded in the result.
     speed : float, default 1.0
@@ -413,14 +434,16 @@ def sweep(
         Joint-space direction of ``qd`` (normalized); by default one uniformly
         random direction per state.
     bins : int, default 40
-        Histogram bins over ``[0, r_max]``.
+        Histogram bins over ``[0, r_max]``, at most ``MAX_BINS`` (10 000).
     r_max : float, optional
         Upper histogram edge in m/s^2; by default 1.25 times the largest r*
         of the first chunk.
     worst : int, default 10
-        Number of worst states (smallest r* with velocity) to keep.
+        Number of worst states (smallest r* with velocity) to keep, at most
+        ``MAX_WORST`` (100 000).
     chunk_size, chunks_per_block : int
-        States per chunk and chunks per block (one task).
+        States per chunk (at most ``MAX_CHUNK_SIZE``, 100 000) and chunks per
+        block (one task).
     client : distributed.Client, optional
         Run the blocks on this Dask cluster instead of in this process.
     progress : callable, optional

@@ -44,13 +44,14 @@ def register(sub) -> None:
         "--budget",
         type=count_arg("--budget"),
         default=4000,
-        help="rollouts to spend on the search (4000; rounded up to whole generations)",
+        help="rollouts to spend on the search (4000; rounded up to whole generations; at most "
+        "1000000)",
     )
     parser.add_argument(
         "--workers",
         type=count_arg("--workers"),
         default=None,
-        help="processes for the rollouts (default: the number of cores)",
+        help="processes for the rollouts (default: the number of cores; at most 256)",
     )
     parser.add_argument("--method", choices=METHODS, default="cmaes", help="search method (cmaes)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -59,7 +60,8 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from .. import __version__
-    from ..lift import LiftTask, policy_search
+    from .._validation import MAX_WORKERS
+    from ..lift import LiftTask, check_search_size, policy_search
     from ..report import write_csv
     from ..robot import load_robot
 
@@ -67,9 +69,12 @@ def run(args: argparse.Namespace) -> int:
         raise CLIError(f"--payload must be a finite non-negative mass in kg, got {args.payload}")
     if args.budget < 1:
         raise CLIError(f"--budget must be a positive number of rollouts, got {args.budget}")
-    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    workers = args.workers if args.workers is not None else min(os.cpu_count() or 1, MAX_WORKERS)
     if workers < 1:
         raise CLIError(f"--workers must be at least 1, got {workers}")
+    check_search_size(args.budget, workers)  # before the output folder is made
+    if args.seed < 0:
+        raise CLIError(f"--seed must be a non-negative integer, got {args.seed}")
     robot = load_robot(args.robot, payload=args.payload)
     task = LiftTask(robot)
     if args.check is not None:

@@ -33,10 +33,18 @@ def register(sub) -> None:
     add_robot_arguments(parser)
     mode = parser.add_mutually_exclusive_group(required=True)
     mode.add_argument(
-        "--grid", type=count_arg("--grid"), default=None, metavar="K", help="points per joint"
+        "--grid",
+        type=count_arg("--grid"),
+        default=None,
+        metavar="K",
+        help="points per joint (K^n states, at most 1e10)",
     )
     mode.add_argument(
-        "--samples", type=count_arg("--samples"), default=None, metavar="N", help="uniform samples"
+        "--samples",
+        type=count_arg("--samples"),
+        default=None,
+        metavar="N",
+        help="uniform samples (at most 1e10)",
     )
     parser.add_argument(
         "--seed", type=count_arg("--seed"), default=0, help="seed of samples/directions (0)"
@@ -50,7 +58,9 @@ def register(sub) -> None:
         default=None,
         help="joint-space direction of qd, n entries (default: random per state)",
     )
-    parser.add_argument("--bins", type=count_arg("--bins"), default=40, help="histogram bins (40)")
+    parser.add_argument(
+        "--bins", type=count_arg("--bins"), default=40, help="histogram bins (40; at most 10000)"
+    )
     parser.add_argument(
         "--r-max",
         type=number_arg("--r-max"),
@@ -58,10 +68,16 @@ def register(sub) -> None:
         help="upper histogram edge m/s^2 (default: auto)",
     )
     parser.add_argument(
-        "--worst", type=count_arg("--worst"), default=10, help="worst states to list (10)"
+        "--worst",
+        type=count_arg("--worst"),
+        default=10,
+        help="worst states to list (10; at most 100000)",
     )
     parser.add_argument(
-        "--chunk-size", type=count_arg("--chunk-size"), default=4096, help="states per chunk (4096)"
+        "--chunk-size",
+        type=count_arg("--chunk-size"),
+        default=4096,
+        help="states per chunk (4096; at most 100000)",
     )
     where = parser.add_mutually_exclusive_group()
     where.add_argument(
@@ -83,8 +99,6 @@ def _dask_client(args):
             return Client(args.scheduler, timeout="10s"), None
         except OSError as exc:
             raise CLIError(f"cannot reach the Dask scheduler {args.scheduler}: {exc}") from None
-    if args.workers < 1:
-        raise CLIError(f"--workers must be at least 1, got {args.workers}")
     cluster = LocalCluster(
         n_workers=args.workers, threads_per_worker=1, dashboard_address=":0", processes=True
     )
@@ -94,6 +108,7 @@ def _dask_client(args):
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from .._validation import MAX_WORKERS, check_count
     from ..plotting import radius_histogram_figure
     from ..report import save_figure, write_csv, write_json
     from ..sweep import check_reductions, sweep, sweep_spec
@@ -110,6 +125,10 @@ def run(args: argparse.Namespace) -> int:
     # Validate everything before any side effect (folder, progress bar, cluster).
     sweep_spec(robot, **states)
     check_reductions(args.bins, args.worst, args.r_max)
+    if args.workers is not None:
+        if args.workers < 1:
+            raise CLIError(f"--workers must be at least 1, got {args.workers}")
+        check_count("workers", args.workers, maximum=MAX_WORKERS, why="processes on this machine")
     client = cluster = None
     if args.workers is not None or args.scheduler is not None:
         client, cluster = _dask_client(args)

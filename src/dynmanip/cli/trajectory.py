@@ -32,7 +32,7 @@ def register(sub) -> None:
         "--instants",
         type=vector_arg("--instants"),
         default=None,
-        help="times (s) at which to draw the polytope (default: start, middle, end)",
+        help="times (s) at which to draw the polytope (default: start, middle, end; at most 100)",
     )
     parser.add_argument(
         "--direction",
@@ -47,6 +47,7 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from .._validation import MAX_INSTANTS, check_count
     from ..analysis import analyze
     from ..plotting import capability_vs_time_figure, polytope_figure
     from ..report import save_figure, write_csv, write_json
@@ -57,6 +58,10 @@ def run(args: argparse.Namespace) -> int:
         raise CLIError(
             f"trajectory draws 2-D or 3-D polytopes; the task space here has {robot.m} axis "
             "(use --axes with two or three of x, y, z)"
+        )
+    if args.instants is not None:
+        check_count(
+            "instants", args.instants.size, maximum=MAX_INSTANTS, why="a figure and four files each"
         )
     states = States.read_csv(args.input, robot.n)
     instants = _instant_indices(states.t, args.instants)

@@ -17,7 +17,7 @@ from ..robot import wrap_angle
 from ._cmaes import CMAES
 from ._control import POLICY_FORMAT, SwitchingPDPolicy
 from ._encoding import GAIN_LOG_MIN, KD_LOG_MAX, KP_LOG_MAX, PolicyEncoding
-from ._search import BOUND_PENALTY, METHODS, SearchResult, policy_search
+from ._search import BOUND_PENALTY, METHODS, SearchResult, check_search_size, policy_search
 from ._task import (
     LiftTask,
     SuccessReport,
@@ -44,6 +44,7 @@ __all__ = [
     "SearchResult",
     "SuccessReport",
     "SwitchingPDPolicy",
+    "check_search_size",
     "holding_gains",
     "initial_policy",
     "lift_cost",

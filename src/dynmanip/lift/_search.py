@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validation import MAX_BUDGET, MAX_WORKERS, check_count
 from ._cmaes import CMAES
 from ._control import SwitchingPDPolicy
 from ._encoding import PolicyEncoding
@@ -175,6 +176,13 @@ class _RestartingCMAES:
         return self.es.sigma
 
 
+def check_search_size(budget: int, workers: int) -> None:
+    """Refuse a budget above :data:`~dynmanip._validation.MAX_BUDGET` rollouts or more than
+    :data:`~dynmanip._validation.MAX_WORKERS` processes, saying the limit and why."""
+    check_count("budget", budget, maximum=MAX_BUDGET, why="about 36 hours of rollouts on one core")
+    check_count("workers", workers, maximum=MAX_WORKERS, why="processes on this machine")
+
+
 def _checked(method, budget, workers, sigma, popsize, d: int) -> tuple[int, int, int]:
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
@@ -183,11 +191,13 @@ def _checked(method, budget, workers, sigma, popsize, d: int) -> tuple[int, int,
         raise ValueError(f"budget must be a positive number of rollouts, got {budget}")
     if workers < 1:
         raise ValueError(f"workers must be at least 1, got {workers}")
+    check_search_size(budget, workers)
     if not (math.isfinite(sigma) and sigma > 0):
         raise ValueError(f"sigma must be positive, got {sigma!r}")
     lam = int(popsize) if popsize is not None else 4 + int(3 * math.log(d))
     if lam < 2:
         raise ValueError(f"popsize must be at least 2, got {popsize}")
+    check_count("popsize", lam, minimum=2, maximum=MAX_BUDGET, why="rollouts per generation")
     return budget, workers, lam
 
 
@@ -219,14 +229,16 @@ def policy_search(
     ----------
     task : LiftTask
     budget : int, default 2000
-        Largest number of rollouts to spend (rounded up to whole generations).
+        Largest number of rollouts to spend (rounded up to whole generations), at
+        most ``MAX_BUDGET`` (10^6).
     seed : int, default 0
         Seed of the search's random generator; the result is a function of
         the arguments other than ``workers`` and ``progress``.
     method : {"cmaes", "random"}
         See the module docstring.
     workers : int, default 1
-        Processes to run rollouts in; 1 runs them in this process.
+        Processes to run rollouts in (at most ``MAX_WORKERS``, 256); 1 runs them in
+        this process.
     start : SwitchingPDPolicy, optional
         Starting policy; :func:`initial_policy` by default.
     sigma : float, default 0.3

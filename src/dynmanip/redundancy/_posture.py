@@ -9,7 +9,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_direction, check_matrix, check_vector
+from .._validation import (
+    MAX_REFINE_LEVELS,
+    MAX_REFINE_POINTS,
+    check_count,
+    check_direction,
+    check_matrix,
+    check_vector,
+)
 from ..zonotope import Zonotope
 from ._continuation import newton
 from ._null_space import check_index, check_speed, self_motion_velocity
@@ -304,7 +311,7 @@ def posture_search(
         End-effector position of the self-motion; ``x(q[0])`` by default.
     refine : bool, default True
     refine_levels, refine_points : int
-        Refinement depth and points per level.
+        Refinement depth (0 to 50) and points per level (1 to 1000).
 
     Returns
     -------
@@ -322,6 +329,9 @@ def posture_search(
     d = check_direction("direction", direction, robot.m)
     drive = check_index("drive", drive, robot.n)
     speed = check_speed(speed)
+    refine_levels, refine_points = _check_refinement(
+        "refine_levels", refine_levels, "refine_points", refine_points
+    )
     x0 = robot.position(qs[0]) if x is None else check_vector("x", x, robot.m)
     evals = _evaluate(robot, qs, d, drive, speed)
     st = np.array([e.static for e in evals])
@@ -396,7 +406,8 @@ def refine_posture(
     drive, speed, x
         As for :func:`posture_search`.
     levels, points : int
-        Refinement depth and points per level (``levels=0``: no refinement).
+        Refinement depth (0 to 50; ``levels=0``: no refinement) and points per level
+        (1 to 1000).
 
     Returns
     -------
@@ -409,11 +420,20 @@ def refine_posture(
     d = check_direction("direction", direction, robot.m)
     drive = check_index("drive", drive, robot.n)
     speed = check_speed(speed)
+    levels, points = _check_refinement("levels", levels, "points", points)
     x0 = robot.position(qs[0]) if x is None else check_vector("x", x, robot.m)
     (e,) = _evaluate(robot, qs[index : index + 1], d, drive, speed)
     return _optimum(
         robot, qs, index, _value(e, condition), x0, d, drive, speed, condition, levels, points
     )
+
+
+def _check_refinement(levels_name: str, levels, points_name: str, points) -> tuple[int, int]:
+    """Refinement depth in [0, MAX_REFINE_LEVELS] and points per level in [1, MAX_REFINE_POINTS]."""
+    why = "finer than double precision long before"
+    levels = check_count(levels_name, levels, minimum=0, maximum=MAX_REFINE_LEVELS, why=why)
+    points = check_count(points_name, points, maximum=MAX_REFINE_POINTS, why=why)
+    return levels, points
 
 
 def _optimum(robot, qs, k, grid_value, x0, d, drive, speed, cond, levels, points):
