@@ -310,3 +310,84 @@ def test_the_bounds_live_in_one_place():
     assert simulation.MAX_STEPS is v.MAX_STEPS
     for name in ("MAX_POINTS", "MAX_SWEEP_STATES", "MAX_BINS", "MAX_BUDGET", "MAX_WORKERS"):
         assert name in v.__all__ and isinstance(getattr(v, name), int)
+
+
+# --- Output that cannot be written, warnings (item 6) ----------------------------------
+
+FULL = ["robots"], ["--help"], ["analyze", *CASE_A, "--json"], ["lift", "--check", str(POLICY)]
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+@pytest.mark.parametrize("argv", FULL, ids=lambda a: a[0])
+def test_a_full_stdout_is_one_line_and_status_2(argv):
+    with open("/dev/full", "w") as full:
+        proc = run_module(*argv, stdout=full, stderr=subprocess.PIPE, capture_output=False)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.splitlines() == [
+        f"{' '.join(['dynmanip', *argv[:1]]) if argv[0] != '--help' else 'dynmanip'}: error: "
+        "cannot write to standard output: No space left on device"
+    ]
+
+
+def test_a_closed_stdout_is_one_line_and_status_2():
+    """``dynmanip robots >&-``: nothing can be printed, so say so (as ls and cat do)."""
+    proc = run_module(
+        "robots",
+        capture_output=False,
+        stderr=subprocess.PIPE,
+        preexec_fn=lambda: os.close(1),
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.splitlines() == [
+        "dynmanip robots: error: cannot write to standard output: it is closed"
+    ]
+
+
+def test_a_reader_that_stops_reading_is_not_an_error():
+    """``dynmanip ... | head``: silent, the command's status, no 'Exception ignored'."""
+    read, write = os.pipe()
+    os.close(read)
+    try:
+        proc = run_module("analyze", *CASE_A, "--json", stdout=write, capture_output=False,
+                          stderr=subprocess.PIPE)  # fmt: skip
+    finally:
+        os.close(write)
+    assert proc.returncode == 0 and proc.stderr == ""
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+def test_library_warnings_add_no_line_to_an_error():
+    """At qd = 1e150 numpy and scipy warn of overflows; the failure is still one line."""
+    with open("/dev/full", "w") as full:
+        proc = run_module("analyze", "--q", "0,0,0", "--qd", "1e150,0,0", stdout=full,
+                          stderr=subprocess.PIPE, capture_output=False)  # fmt: skip
+    assert proc.returncode == 2
+    assert len(proc.stderr.splitlines()) == 1, proc.stderr
+
+
+def test_warnings_are_dropped_on_failure_and_shown_on_success(monkeypatch, capsys):
+    import warnings
+
+    import dynmanip.analysis as analysis
+
+    real = analysis.analyze
+
+    def warns(*args, fail: bool, **kwargs):
+        warnings.warn("overflow encountered in dot", RuntimeWarning, stacklevel=1)
+        if fail:
+            raise ValueError("qd is too large: ...")
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(analysis, "analyze", lambda *a, **k: warns(*a, fail=True, **k))
+    one_error_line(capsys, ["analyze", *CASE_A], "--qd is too large")
+    monkeypatch.setattr(analysis, "analyze", lambda *a, **k: warns(*a, fail=False, **k))
+    with pytest.warns(RuntimeWarning, match="overflow"):
+        assert main(["analyze", *CASE_A]) == 0
+
+
+def test_an_overflowing_speed_is_a_value_error_not_an_overflow(tmp_path, capsys):
+    out = tmp_path / "fig"
+    one_error_line(
+        capsys, ["velocity", *CASE_A, "--speed", "1e300", "--out", str(out)], "--speed is too large"
+    )
+    assert not out.exists()

@@ -3,16 +3,19 @@
 Each subcommand lives in its own module of this package and provides
 ``register(subparsers)``, which adds its parser and sets ``func`` to a
 function ``run(args) -> int``.  User errors (``ValueError`` and its
-subclasses) become one line on stderr and exit status 2.
+subclasses) and output that cannot be written become one line on stderr and
+exit status 2; see :func:`main`.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import re
 import sys
+import warnings
 from collections.abc import Sequence
 
 __all__ = ["main", "build_parser", "in_option_terms"]
@@ -85,28 +88,106 @@ def _join_negative_values(argv: Sequence[str]) -> list[str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``dynmanip`` console script."""
+    """Entry point of the ``dynmanip`` console script.
+
+    Returns the exit status: 0 on success, 2 after one line on stderr for bad
+    input or output that cannot be written (a full disk, a closed stdout).
+    Warnings raised while a command runs (numpy's RuntimeWarning, a
+    dependency's UserWarning) are shown after it succeeds and dropped when
+    it fails, so that a failure stays one line.  A reader that stops reading
+    (``dynmanip ... | head``) is not an error: the rest of the output is
+    dropped silently and the status is the command's.
+    """
     argv = list(sys.argv[1:] if argv is None else argv)
     # The command line writes figures to files and never shows them.
     os.environ.setdefault("MPLBACKEND", "Agg")
+    with warnings.catch_warnings(record=True) as caught:
+        code, command = _run(argv)
+        code = _finish_output(code, command)
+    if code != 2:
+        for w in caught:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno, w.file, w.line)
+    return code
+
+
+def _run(argv: list[str]) -> tuple[int, str]:
+    """Parse and run one command; returns its exit status and the command's name."""
     parser = build_parser()
     try:
         args = parser.parse_args(_join_negative_values(argv))
     except SystemExit as exc:  # --help, --version, or a usage error already printed
-        return int(exc.code or 0) if not isinstance(exc.code, str) else 2
+        return (int(exc.code or 0) if not isinstance(exc.code, str) else 2), ""
+    command = args.command
     try:
-        return int(args.func(args) or 0)
+        return int(args.func(args) or 0), command
     # ValueError: bad input; ArithmeticError: e.g. a simulation diverging for an absurd payload.
     except (ValueError, ArithmeticError) as exc:
         message = in_option_terms(" ".join(str(exc).split()), getattr(args, "options", {}))
-        sys.stderr.write(f"dynmanip {args.command}: error: {message}\n")
-        return 2
-    except BrokenPipeError:  # e.g. piped into `head`
-        return 0
-    except OSError as exc:  # an output folder that cannot be written, a file that vanished
+        return _error(command, message), command
+    except BrokenPipeError:  # e.g. piped into `head`: the reader has what it wanted
+        _discard_stdout()
+        return 0, command
+    except OSError as exc:
+        if exc.filename is None and _flush_stdout() is not None:  # it was stdout that failed
+            return _error(command, f"cannot write to standard output: {exc.strerror or exc}"), ""
+        # an output folder that cannot be written, a file that vanished
         where = f": {exc.filename}" if exc.filename else ""
-        sys.stderr.write(f"dynmanip {args.command}: error: {exc.strerror or exc}{where}\n")
-        return 2
+        return _error(command, f"{exc.strerror or exc}{where}"), command
+    except RecursionError:
+        return _error(command, "the input nests too deeply to be read"), command
+    except MemoryError:
+        return _error(command, "out of memory; ask for fewer states or points"), command
+
+
+def _error(command: str, message: str) -> int:
+    """Write ``dynmanip COMMAND: error: MESSAGE`` as one line on stderr; returns 2."""
+    prog = f"dynmanip {command}" if command else "dynmanip"
+    try:
+        sys.stderr.write(f"{prog}: error: {message}\n")
+        sys.stderr.flush()
+    except OSError:  # stderr itself is gone: the status still says it
+        pass
+    return 2
+
+
+def _finish_output(code: int, command: str) -> int:
+    """Flush stdout while errors can still be reported; a failure is one line and status 2.
+
+    Without this, the interpreter flushes at exit, prints "Exception ignored ...
+    OSError" and exits with status 120 (``dynmanip robots > /dev/full``).
+    """
+    failure = _flush_stdout()
+    if failure is None or isinstance(failure, BrokenPipeError):
+        return code
+    if code == 2:  # the one error line is already written
+        return code
+    return _error(command, f"cannot write to standard output: {failure.strerror or failure}")
+
+
+def _flush_stdout() -> OSError | None:
+    """Flush stdout; on failure point it at the null device and return the error."""
+    if sys.stdout is None:  # started with file descriptor 1 closed: print() wrote nothing
+        return OSError(errno.EBADF, "it is closed")
+    try:
+        sys.stdout.flush()
+    except OSError as exc:
+        _discard_stdout()
+        return exc
+    return None
+
+
+def _discard_stdout() -> None:
+    """Send what stdout still holds to the null device (the Python docs' note on SIGPIPE),
+    so that the interpreter's last flush at exit succeeds silently."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # a replaced stdout (tests) has no file
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, fd)
+    finally:
+        os.close(devnull)
 
 
 if __name__ == "__main__":  # pragma: no cover

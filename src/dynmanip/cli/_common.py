@@ -6,6 +6,8 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -21,6 +23,7 @@ __all__ = [
     "dump_json",
     "format_vector",
     "option_names",
+    "progress_bar",
 ]
 
 
@@ -183,6 +186,25 @@ def format_vector(arr, *, width: int = 9, sep: str = "  ") -> str:
     if a.ndim == 1:
         return "[" + sep.join(f"{v:{width}.4f}" for v in a) + "]"
     return "\n".join(format_vector(row, width=width, sep=sep) for row in a)
+
+
+@contextmanager
+def progress_bar(**kwargs) -> Iterator[Any]:
+    """A tqdm bar on stderr that leaves no line behind when the command fails.
+
+    A finished bar stays on screen as its own line; after an error it is
+    erased, so that the error stays the only line on stderr.
+    """
+    from tqdm import tqdm
+
+    bar = tqdm(file=sys.stderr, **kwargs)
+    try:
+        yield bar
+    except BaseException:
+        bar.leave = False
+        raise
+    finally:
+        bar.close()
 
 
 def dump_json(obj: Any, stream=None) -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from ._common import (
@@ -12,6 +11,7 @@ from ._common import (
     count_arg,
     number_arg,
     option_names,
+    progress_bar,
     robot_from_args,
     vector_arg,
 )
@@ -106,8 +106,6 @@ def _dask_client(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     from .._validation import MAX_WORKERS, check_count
     from ..plotting import radius_histogram_figure
     from ..report import save_figure, write_csv, write_json
@@ -134,14 +132,12 @@ def run(args: argparse.Namespace) -> int:
         client, cluster = _dask_client(args)
     try:
         count = args.grid**robot.n if args.grid is not None else args.samples
-        bar = tqdm(
+        with progress_bar(
             total=count if isinstance(count, int) and count > 0 else None,
             unit="state",
             delay=0.5,  # quick runs and early errors print no bar
             disable=args.no_progress,
-            file=sys.stderr,
-        )
-        with bar:
+        ) as bar:
             result = sweep(
                 robot,
                 **states,

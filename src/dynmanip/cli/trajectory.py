@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
-from ._common import CLIError, add_robot_arguments, option_names, robot_from_args, vector_arg
+from ._common import (
+    CLIError,
+    add_robot_arguments,
+    option_names,
+    progress_bar,
+    robot_from_args,
+    vector_arg,
+)
 
 __all__ = ["register", "run"]
 
@@ -45,8 +51,6 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
     from .._validation import MAX_INSTANTS, check_count
     from ..analysis import analyze
     from ..plotting import capability_vs_time_figure, polytope_figure
@@ -66,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     states = States.read_csv(args.input, robot.n)
     instants = _instant_indices(states.t, args.instants)
     N = len(states)
-    with tqdm(total=N, unit="step", disable=args.no_progress or N < 2000, file=sys.stderr) as bar:
+    with progress_bar(total=N, unit="step", disable=args.no_progress or N < 2000) as bar:
         res = analyze_along(
             robot, states, direction=args.direction, chunk_size=1024, progress=bar.update
         )

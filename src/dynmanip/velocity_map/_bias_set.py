@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_number, check_vector
+from .._validation import MAX_POINTS, check_count, check_number, check_vector
 from ._hessians import check_hessians, combine, x_vel_from_hessians
 
 __all__ = ["VelocityBiasSet", "velocity_bias_set"]
@@ -108,9 +108,11 @@ def velocity_bias_set(H: ArrayLike, *, speed: float = 1.0, num: int = 720) -> Ve
     if m not in (2, 3):
         raise ValueError(f"velocity_bias_set draws m = 2 or 3 task dimensions, got m = {m}")
     speed = check_number("speed", speed, minimum=0, unit="rad/s")
+    if speed > 1e150:  # the set scales with speed**2, which would overflow
+        raise ValueError(f"speed is too large for the velocity-bias set, got {speed:g} rad/s")
     if int(num) < 8:
         raise ValueError(f"num must be at least 8, got {num!r}")
-    num = int(num)
+    num = check_count("num", num, minimum=8, maximum=MAX_POINTS, why="points of a figure")
     if m == 2:
         t = 2.0 * np.pi * np.arange(num) / num
         U = np.column_stack([np.cos(t), np.sin(t)])
