@@ -12,8 +12,11 @@ import json
 import math
 import os
 import re
+import socket
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -391,3 +394,85 @@ def test_an_overflowing_speed_is_a_value_error_not_an_overflow(tmp_path, capsys)
         capsys, ["velocity", *CASE_A, "--speed", "1e300", "--out", str(out)], "--speed is too large"
     )
     assert not out.exists()
+
+
+# --- Dask schedulers that do not answer (item 3) ---------------------------------------
+
+
+@pytest.fixture
+def silent_listener():
+    """A TCP port that accepts connections and never says a word."""
+    server = socket.create_server(("127.0.0.1", 0))
+    accepted: list[socket.socket] = []
+    stop = threading.Event()
+
+    def serve():
+        server.settimeout(0.1)
+        while not stop.is_set():
+            try:
+                accepted.append(server.accept()[0])
+            except OSError:
+                continue
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    yield f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    stop.set()
+    thread.join()
+    for conn in accepted:
+        conn.close()
+    server.close()
+
+
+def test_a_scheduler_that_never_answers_times_out(tmp_path, silent_listener):
+    pytest.importorskip("distributed")
+    out = tmp_path / "out"
+    start = time.monotonic()
+    proc = run_module(
+        "sweep", "--samples", "10", "--scheduler", silent_listener, "--timeout", "1",
+        "--out", str(out), cwd=tmp_path, timeout=60,
+    )  # fmt: skip
+    assert time.monotonic() - start < 30  # it used to hang forever
+    assert proc.returncode == 2
+    assert proc.stderr.splitlines() == [
+        f"dynmanip sweep: error: no answer from the Dask scheduler {silent_listener} within "
+        "1 s (--timeout)"
+    ]
+    assert not out.exists() and os.listdir(tmp_path) == []
+
+
+TIMEOUT_CASES = [
+    (["--timeout", "5"], "--timeout applies to --workers or --scheduler"),
+    (["--scheduler", "tcp://127.0.0.1:9", "--timeout", "0"], "--timeout must be a finite positive"),
+    (
+        ["--scheduler", "tcp://127.0.0.1:9", "--timeout", "inf"],
+        "--timeout must be a finite positive",
+    ),
+    (["--scheduler", "tcp://127.0.0.1:9", "--timeout", "1e9"], "--timeout must be at most 3600 s"),
+    (["--scheduler", "nonsense"], "--scheduler: missing port number"),
+]
+
+
+@pytest.mark.parametrize(("argv", "needle"), TIMEOUT_CASES)
+def test_timeout_option_errors(tmp_path, capsys, argv, needle):
+    pytest.importorskip("distributed")
+    out = tmp_path / "out"
+    one_error_line(capsys, ["sweep", "--samples", "10", *argv, "--out", str(out)], needle)
+    assert not out.exists()
+
+
+def test_library_sweep_on_a_cluster_without_workers_raises_cluster_error():
+    distributed = pytest.importorskip("distributed")
+    from dynmanip.robot import chiacchio3
+    from dynmanip.sweep import ClusterError, sweep
+
+    with (
+        distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=":0") as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        start = time.monotonic()
+        with pytest.raises(ClusterError, match="has no worker that answers within 0.5 s"):
+            sweep(chiacchio3(), samples=10, client=client, timeout=0.5)
+        assert time.monotonic() - start < 10
+    with pytest.raises(ValueError, match="timeout must be a finite positive"):
+        sweep(chiacchio3(), samples=10, timeout=-1)

@@ -46,6 +46,9 @@ __all__ = [
     "MAX_REFINE_POINTS",
     "MAX_LINE_CHARS",
     "MAX_POLICY_BYTES",
+    "DEFAULT_TIMEOUT",
+    "MAX_TIMEOUT",
+    "check_timeout",
 ]
 
 SYMMETRY_RTOL = 1e-9
@@ -465,6 +468,24 @@ split into cells."""
 
 MAX_POLICY_BYTES = 1 << 20
 """Size of a policy JSON file (1 MiB); a policy is a few kB."""
+
+DEFAULT_TIMEOUT = 30.0
+"""Seconds to wait for one answer from a Dask scheduler or its workers (``sweep
+--timeout``), as Dask's own connect timeout."""
+
+MAX_TIMEOUT = 3600.0
+"""The longest such wait: an answer that takes more than an hour is not coming."""
+
+
+def check_timeout(name: str, value) -> float:
+    """A finite wait in seconds, positive and at most :data:`MAX_TIMEOUT`."""
+    seconds = check_number(name, value, positive=True, unit="s")
+    if seconds > MAX_TIMEOUT:
+        raise ValueError(
+            f"{name} must be at most {MAX_TIMEOUT:g} s (an answer that takes longer is not "
+            f"coming), got {seconds:g}"
+        )
+    return seconds
 
 
 def check_count(name: str, value, *, maximum: int, why: str = "", minimum: int = 1) -> int:

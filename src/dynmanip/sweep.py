@@ -21,12 +21,16 @@ anywhere.  :func:`sweep` runs the blocks in this process, or on a Dask
 ``distributed.Client`` (``client=``): the robot is scattered once to every
 worker, each task gets a block number and returns one :class:`SweepStats`,
 and the client merges them in block order -- the same merges in the same
-order as in-process, hence the same numbers.
+order as in-process, hence the same numbers.  At most :data:`IN_FLIGHT`
+blocks are submitted ahead of the one being merged, and with ``timeout=``
+no wait for the cluster lasts longer than that without an answer
+(:class:`ClusterError`).
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -41,10 +45,12 @@ from ._validation import (
     check_count,
     check_direction,
     check_number,
+    check_timeout,
 )
 from .analysis import DEFAULT_CHUNK_SIZE, analyze_terms_batch
 
 __all__ = [
+    "ClusterError",
     "SweepSpec",
     "SweepStats",
     "SweepResult",
@@ -55,6 +61,10 @@ __all__ = [
 ]
 
 DEFAULT_BINS = 40
+
+IN_FLIGHT = 64
+"""Blocks submitted to a Dask cluster ahead of the one being merged: enough to keep a
+large cluster busy, few enough that 10^10 states do not mean 300 000 futures at once."""
 
 _STATES_WHY = "about a week of computing on one core"
 
@@ -345,6 +355,74 @@ def sweep_spec(
     )
 
 
+class ClusterError(RuntimeError):
+    """The Dask cluster did not answer in time, has or kept no workers, or lost the work."""
+
+
+def _on_cluster(client, robot, spec, edges, worst, total, progress, timeout):
+    """Run the blocks on ``client``, at most IN_FLIGHT ahead, merging them in block order."""
+    from concurrent.futures import CancelledError
+
+    from distributed import KilledWorker
+
+    address = str(client.scheduler.address)
+    waits = {} if timeout is None else {"timeout": timeout}
+    block_states = spec.chunk_size * spec.chunks_per_block
+    try:
+        if timeout is not None:
+            client.wait_for_workers(1, timeout=timeout)
+        remote_robot = client.scatter(robot, broadcast=True, hash=False, **waits)
+    except (TimeoutError, OSError) as exc:
+        raise ClusterError(
+            f"the Dask scheduler {address} has no worker that answers"
+            + (f" within {timeout:g} s" if timeout is not None else "")
+            + f" ({_reason(exc)})"
+        ) from None
+    pending: deque = deque()
+    submitted = 0
+    for b in range(spec.n_blocks):  # merged in block order: same as in-process
+        while submitted < spec.n_blocks and len(pending) < IN_FLIGHT:
+            pending.append(
+                client.submit(run_block, remote_robot, spec, submitted, edges, worst, pure=False)
+            )
+            submitted += 1
+        fut = pending.popleft()
+        try:
+            stats = _result(client, fut, timeout, address)
+        except (CancelledError, KilledWorker, OSError) as exc:
+            raise ClusterError(
+                f"the Dask cluster at {address} lost block {b} of {spec.n_blocks} ({_reason(exc)})"
+            ) from None
+        total = total.merge(stats, worst)
+        if progress is not None:
+            progress(min(block_states, spec.count - b * block_states))
+    return total
+
+
+def _result(client, fut, timeout, address: str) -> SweepStats:
+    """A block's result; every ``timeout`` s the scheduler must confirm it still has workers."""
+    while True:
+        try:
+            return fut.result(timeout=timeout)
+        except TimeoutError:  # computing, or nobody is left to compute
+            try:
+                workers = client.nthreads(callback_timeout=timeout)
+            except (TimeoutError, OSError) as exc:
+                raise ClusterError(
+                    f"no answer from the Dask scheduler {address} within {timeout:g} s "
+                    f"({_reason(exc)})"
+                ) from None
+            if not workers:
+                raise ClusterError(
+                    f"the Dask scheduler {address} has no workers left to compute on"
+                ) from None
+
+
+def _reason(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 120 else text[:120] + "..."
+
+
 def _radii(robot, Q, QD, chunk_size):
     """r* moving and at rest; the rest pass reuses M, G, J (only C and J_dot qd vanish)."""
     moving, static = np.empty(Q.shape[0]), np.empty(Q.shape[0])
@@ -413,6 +491,7 @@ def sweep(
     chunks_per_block: int = 8,
     client=None,
     progress: Callable[[int], object] | None = None,
+    timeout: float | None = None,
 ) -> SweepResult:
     """Distribution of r* with and without velocity over a grid or sample of joint positions.
 
@@ -448,10 +527,24 @@ def sweep(
         Run the blocks on this Dask cluster instead of in this process.
     progress : callable, optional
         Called with the number of states finished after each block.
+    timeout : float, optional
+        With ``client``: seconds to wait for any one answer from the cluster --
+        a worker to join, the robot to be scattered, and, while a block is
+        computing, the scheduler to confirm every ``timeout`` seconds that it
+        still has workers (a block may compute for longer).  None waits as
+        long as Dask's own defaults do.
 
     Returns
     -------
     SweepResult
+
+    Raises
+    ------
+    ValueError
+        For bad options (see :func:`sweep_spec`, :func:`check_reductions`).
+    ClusterError
+        When the cluster does not answer within ``timeout``, has or keeps no
+        workers, or loses a block.
 
     Examples
     --------
@@ -471,6 +564,7 @@ def sweep(
         chunks_per_block=chunks_per_block,
     )
     bins, worst = check_reductions(bins, worst, r_max)
+    timeout = None if timeout is None else check_timeout("timeout", timeout)
     edges = _edges(robot, spec, bins, r_max)
     total = SweepStats.empty(edges, spec.n)
     block_states = spec.chunk_size * spec.chunks_per_block
@@ -482,16 +576,7 @@ def sweep(
                 progress(min(block_states, spec.count - b * block_states))
     else:
         scheduler = str(client.scheduler.address)
-        remote_robot = client.scatter(robot, broadcast=True, hash=False)
-        futures = [
-            client.submit(run_block, remote_robot, spec, b, edges, worst, pure=False)
-            for b in range(spec.n_blocks)
-        ]
-        for b in range(len(futures)):  # merged in block order: same as in-process
-            fut, futures[b] = futures[b], None
-            total = total.merge(fut.result(), worst)
-            if progress is not None:
-                progress(min(block_states, spec.count - b * block_states))
+        total = _on_cluster(client, robot, spec, edges, worst, total, progress, timeout)
     n = max(total.count, 1)
     return SweepResult(
         robot=robot.name,

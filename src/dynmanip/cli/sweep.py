@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import logging
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 from ._common import (
     CLIError,
@@ -84,32 +88,133 @@ def register(sub) -> None:
         "--workers", type=count_arg("--workers"), default=None, help="start a local Dask cluster"
     )
     where.add_argument("--scheduler", default=None, help="address of a Dask scheduler")
+    parser.add_argument(
+        "--timeout",
+        type=number_arg("--timeout"),
+        default=None,
+        metavar="SECONDS",
+        help="with --workers/--scheduler: seconds to wait for any answer from the cluster "
+        "(default: 30, at most 3600)",
+    )
     parser.add_argument("--out", required=True, type=Path, help="output directory")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(func=run, options=option_names(parser))
 
 
-def _dask_client(args):
+def _connect(address: str, timeout: float):
+    """A ``distributed.Client`` for ``address`` that gives up after ``timeout`` seconds.
+
+    ``Client(address, timeout=...)`` bounds the TCP connection but not the
+    handshake that follows it: a listener that accepts and never answers
+    hangs it forever.  Starting the client with ``callback_timeout`` bounds
+    the whole start.
+    """
+    from distributed import Client
+
+    class _BoundedClient(Client):
+        def start(self, **kwargs):
+            try:
+                super().start(callback_timeout=timeout, **kwargs)
+            except BaseException:
+                with contextlib.suppress(Exception):
+                    self.close(timeout=timeout)
+                raise
+
+    return _BoundedClient(address, timeout=timeout)
+
+
+def _import_dask():
+    """``dask`` and ``distributed.LocalCluster``; importing them also sets up their loggers."""
     try:
-        from distributed import Client, LocalCluster
+        import dask
+        from distributed import LocalCluster
     except ImportError:
         raise CLIError("--workers/--scheduler need Dask: pip install 'dynmanip[dask]'") from None
-    if args.scheduler is not None:
-        try:
-            return Client(args.scheduler, timeout="10s"), None
-        except OSError as exc:
-            raise CLIError(f"cannot reach the Dask scheduler {args.scheduler}: {exc}") from None
-    cluster = LocalCluster(
-        n_workers=args.workers, threads_per_worker=1, dashboard_address=":0", processes=True
-    )
-    return Client(cluster), cluster
+    return dask, LocalCluster
+
+
+@contextlib.contextmanager
+def _dask(args, timeout: float) -> Iterator[Any]:
+    """The Dask client the options ask for (scheduler or local cluster), closed afterwards.
+
+    Every connection Dask opens meanwhile times out after ``timeout``.
+    """
+    dask, LocalCluster = _import_dask()
+    seconds = f"{timeout:g}s"
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(dask.config.set({"distributed.comm.timeouts.connect": seconds}))
+        if args.scheduler is not None:
+            where = f"the Dask scheduler {args.scheduler}"
+            try:
+                client = _connect(args.scheduler, timeout)
+            except TimeoutError:
+                raise CLIError(f"no answer from {where} within {timeout:g} s (--timeout)") from None
+            except OSError as exc:
+                raise CLIError(f"cannot reach {where}: {_reason(exc)}") from None
+            except ValueError as exc:  # a malformed address
+                raise CLIError(f"--scheduler: {exc}") from None
+        else:
+            where = f"a local Dask cluster of {args.workers} worker(s)"
+            cluster = LocalCluster(
+                n_workers=args.workers,
+                threads_per_worker=1,
+                dashboard_address=":0",
+                processes=True,
+                silence_logs=logging.CRITICAL,  # the workers' logs would be lines on stderr
+            )
+            stack.callback(_close, cluster, timeout)
+            try:
+                client = _connect(cluster.scheduler_address, timeout)
+            except (OSError, TimeoutError) as exc:
+                raise CLIError(f"cannot start {where}: {_reason(exc)}") from None
+        stack.callback(_close, client, timeout)
+        yield client
+
+
+def _close(obj, timeout: float) -> None:
+    with contextlib.suppress(Exception):
+        obj.close(timeout=timeout)
+
+
+def _reason(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 120 else text[:120] + "..."
+
+
+@contextlib.contextmanager
+def _held_log_records() -> Iterator[None]:
+    """Hold what libraries log (Dask's client and scheduler messages) while the sweep runs:
+    handed to their handlers after it succeeds, dropped when it fails, like warnings."""
+    held: list[logging.LogRecord] = []
+
+    class _Hold(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            held.append(record)
+
+    manager = logging.Logger.manager
+    loggers = [logging.getLogger()] + [
+        lg for lg in list(manager.loggerDict.values()) if isinstance(lg, logging.Logger)
+    ]
+    saved = {lg: lg.handlers[:] for lg in loggers if lg.handlers}
+    hold = _Hold()
+    for lg in saved:
+        lg.handlers = [hold]
+    try:
+        yield
+    finally:
+        for lg, handlers in saved.items():
+            lg.handlers = handlers
+    for record in held:  # only reached on success
+        for handler in saved.get(logging.getLogger(record.name), []):
+            if record.levelno >= handler.level:
+                handler.handle(record)
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._validation import MAX_WORKERS, check_count
+    from .._validation import DEFAULT_TIMEOUT, MAX_WORKERS, check_count, check_timeout
     from ..plotting import radius_histogram_figure
     from ..report import save_figure, write_csv, write_json
-    from ..sweep import check_reductions, sweep, sweep_spec
+    from ..sweep import ClusterError, check_reductions, sweep, sweep_spec
 
     robot = robot_from_args(args)
     states = {
@@ -127,17 +232,26 @@ def run(args: argparse.Namespace) -> int:
         if args.workers < 1:
             raise CLIError(f"--workers must be at least 1, got {args.workers}")
         check_count("workers", args.workers, maximum=MAX_WORKERS, why="processes on this machine")
-    client = cluster = None
-    if args.workers is not None or args.scheduler is not None:
-        client, cluster = _dask_client(args)
-    try:
-        count = args.grid**robot.n if args.grid is not None else args.samples
-        with progress_bar(
-            total=count if isinstance(count, int) and count > 0 else None,
-            unit="state",
-            delay=0.5,  # quick runs and early errors print no bar
-            disable=args.no_progress,
-        ) as bar:
+    on_dask = args.workers is not None or args.scheduler is not None
+    if args.timeout is not None and not on_dask:
+        raise CLIError("--timeout applies to --workers or --scheduler")
+    timeout = check_timeout("timeout", DEFAULT_TIMEOUT if args.timeout is None else args.timeout)
+    count = args.grid**robot.n if args.grid is not None else args.samples
+    with contextlib.ExitStack() as stack:
+        client = None
+        if on_dask:
+            _import_dask()  # before holding the log records: the import makes its loggers
+            stack.enter_context(_held_log_records())
+            client = stack.enter_context(_dask(args, timeout))
+        bar = stack.enter_context(
+            progress_bar(
+                total=count,
+                unit="state",
+                delay=0.5,  # quick runs and early errors print no bar
+                disable=args.no_progress,
+            )
+        )
+        try:
             result = sweep(
                 robot,
                 **states,
@@ -146,12 +260,10 @@ def run(args: argparse.Namespace) -> int:
                 worst=args.worst,
                 client=client,
                 progress=bar.update,
+                timeout=timeout if on_dask else None,
             )
-    finally:
-        if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
+        except ClusterError as exc:
+            raise CLIError(str(exc)) from None
 
     st = result.stats
     edges = st.edges
