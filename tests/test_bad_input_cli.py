@@ -29,6 +29,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 POLICY = SRC / "dynmanip" / "data" / "case_c_policy.json"
 CASE_A = ["--q", "pi/2,-pi/2,-pi/2"]
 POSTURE = ["--q", "1.5708,-1.5708,-1.5708", "--direction", "-1,0"]
+NOWHERE = os.path.join(os.devnull, "out")  # an --out that can never be made
 
 
 def one_error_line(capsys, argv: list[str], needle: str) -> str:
@@ -79,7 +80,7 @@ NUMBER_CASES = [
     (["velocity", *CASE_A, "--speed", "1_0"], "'1_0' is not a number"),
     (["posture", *POSTURE, "--points", "1_0"], "'1_0' is not a whole number"),
     (["posture", *POSTURE, "--points", "2.5"], "'2.5' is not a whole number"),
-    (["sweep", "--samples", "1_000", "--out", "never"], "'1_000' is not a whole number"),
+    (["sweep", "--samples", "1_000", "--out", NOWHERE], "'1_000' is not a whole number"),
 ]
 
 
@@ -476,3 +477,81 @@ def test_library_sweep_on_a_cluster_without_workers_raises_cluster_error():
         assert time.monotonic() - start < 10
     with pytest.raises(ValueError, match="timeout must be a finite positive"):
         sweep(chiacchio3(), samples=10, timeout=-1)
+
+
+# --- What a failed run leaves behind (item 17) -----------------------------------------
+
+
+def _failing_save_figure(*args, **kwargs):
+    raise OSError(28, "No space left on device", "radius_histogram.png")
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["sweep", "--samples", "20", "--no-progress"],
+        ["trajectory", "--input", "TRAJ", "--no-progress"],
+        ["velocity", *CASE_A],
+    ],
+    ids=lambda a: a[0],
+)
+def test_a_run_that_fails_while_writing_removes_the_folder_it_made(
+    tmp_path, capsys, monkeypatch, argv
+):
+    import dynmanip.report
+
+    if "TRAJ" in argv:
+        path = tmp_path / "traj.csv"
+        path.write_text("t,q1,q2,q3\n0,1,-1,-1\n0.5,1.1,-1,-1\n1,1.2,-1,-1\n")
+        argv = [str(path) if a == "TRAJ" else a for a in argv]
+    monkeypatch.setattr(dynmanip.report, "save_figure", _failing_save_figure)
+    out = tmp_path / "new" / "out"
+    one_error_line(capsys, [*argv, "--out", str(out)], "No space left on device")
+    assert not (tmp_path / "new").exists()
+    # a folder that was there before is left as it was
+    (tmp_path / "kept").mkdir()
+    (tmp_path / "kept" / "mine.txt").write_text("keep me")
+    one_error_line(capsys, [*argv, "--out", str(tmp_path / "kept")], "No space left")
+    assert (tmp_path / "kept" / "mine.txt").read_text() == "keep me"
+
+
+def test_dot_dot_in_out_makes_no_stray_folder(tmp_path, capsys, monkeypatch):
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    assert main(["sweep", "--samples", "20", "--out", "a/../../x", "--no-progress"]) == 0
+    assert os.listdir(work) == []  # no stray "a"
+    assert (tmp_path / "x" / "summary.json").is_file()
+    assert f"wrote {tmp_path / 'x'}/radius_histogram" in capsys.readouterr().out
+
+
+OUT_CASES = [
+    (["sweep", "--samples", "20"], "exists and is not a folder"),
+    (["lift", "--budget", "5"], "exists and is not a folder"),
+    (["reproduce", "case-a"], "exists and is not a folder"),
+    (["trajectory", "--input", str(POLICY)], "exists and is not a folder"),
+]
+
+
+@pytest.mark.parametrize(("argv", "needle"), OUT_CASES, ids=[c[0][0] for c in OUT_CASES])
+def test_an_unusable_out_is_refused_before_any_work(tmp_path, capsys, argv, needle):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    start = time.monotonic()
+    one_error_line(capsys, [*argv, "--out", str(blocker)], f"--out: {blocker} {needle}")
+    one_error_line(capsys, [*argv, "--out", str(blocker / "sub")], "is not a folder")
+    assert time.monotonic() - start < 10  # the lift's search never started
+
+
+def test_local_dask_workers_leave_no_scratch_space(tmp_path):
+    pytest.importorskip("distributed")
+    work, scratch = tmp_path / "work", tmp_path / "tmp"
+    work.mkdir()
+    scratch.mkdir()
+    proc = run_module(
+        "sweep", "--samples", "300", "--workers", "1", "--out", "out", "--no-progress",
+        cwd=work, env={"TMPDIR": str(scratch)}, timeout=180,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert os.listdir(work) == ["out"]
+    assert os.listdir(scratch) == []  # no dask-scratch-space, here or in the working folder

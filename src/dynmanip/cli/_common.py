@@ -5,15 +5,19 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import shutil
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 __all__ = [
     "CLIError",
+    "OutputDir",
     "parse_vector",
     "add_robot_arguments",
     "robot_from_args",
@@ -186,6 +190,66 @@ def format_vector(arr, *, width: int = 9, sep: str = "  ") -> str:
     if a.ndim == 1:
         return "[" + sep.join(f"{v:{width}.4f}" for v in a) + "]"
     return "\n".join(format_vector(row, width=width, sep=sep) for row in a)
+
+
+class OutputDir:
+    """An output folder: checked before the work, made when the first file is written,
+    and removed again when the run fails.
+
+    Use as a context manager around the work and the writing, and call
+    :meth:`make` just before the first file is written::
+
+        out = OutputDir(args.out)          # checks only; creates nothing
+        with out:
+            result = compute()             # an error here leaves no folder behind
+            write_csv(out.make() / "x.csv", ...)
+
+    A path with ``..`` is resolved first, so ``a/../../x`` makes ``../x`` and no
+    stray ``a``.  On failure only the folders this run created are removed
+    (with what was written into them); a folder that existed is left as it was.
+
+    Parameters
+    ----------
+    path : path-like
+        The folder the user named.
+    option : str, default "--out"
+        The option that named it, for the messages.
+
+    Raises
+    ------
+    CLIError
+        When the folder exists as a file, or a parent is a file or not writable.
+    """
+
+    def __init__(self, path: str | os.PathLike, option: str = "--out") -> None:
+        given = Path(path)
+        real = Path(os.path.realpath(given))
+        #: Where to write: the given path, resolved when it has "..".
+        self.path = real if ".." in given.parts else given
+        if real.exists() and not real.is_dir():
+            raise CLIError(f"{option}: {given} exists and is not a folder")
+        existing = real
+        while not existing.exists():
+            existing = existing.parent
+        if not existing.is_dir():
+            raise CLIError(f"{option}: cannot make {given}: {existing} is not a folder")
+        if not os.access(existing, os.W_OK | os.X_OK):
+            raise CLIError(f"{option}: cannot make {given}: {existing} is not writable")
+        # The outermost folder this run would create: the one to remove on failure.
+        missing = real.relative_to(existing).parts
+        self._created = existing / missing[0] if missing else None
+
+    def make(self) -> Path:
+        """Make the folder (and its missing parents); returns :attr:`path`."""
+        self.path.mkdir(parents=True, exist_ok=True)
+        return self.path
+
+    def __enter__(self) -> OutputDir:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is not None and self._created is not None and self._created.exists():
+            shutil.rmtree(self._created, ignore_errors=True)
 
 
 @contextmanager

@@ -7,9 +7,8 @@ import dataclasses
 import math
 import os
 import shlex
-from pathlib import Path
 
-from ._common import CLIError, count_arg, number_arg, option_names
+from ._common import CLIError, OutputDir, count_arg, number_arg, option_names
 
 
 def register(sub) -> None:
@@ -81,8 +80,7 @@ def run(args: argparse.Namespace) -> int:
         return _check(args.check, task)
     if args.out is None:
         raise CLIError("--out DIR is required (or use --check POLICY)")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = OutputDir(args.out)  # checked now; made after the search, when there is a policy
     result = policy_search(
         task,
         budget=args.budget,
@@ -117,16 +115,17 @@ def run(args: argparse.Namespace) -> int:
         "time_upright_s": report.time_upright,
     }
     policy = dataclasses.replace(result.policy, metadata=meta)
-    path = policy.to_json(out / "policy.json")
-    gens = range(1, len(result.history) + 1)
-    write_csv(
-        out / "learning_curve.csv",
-        {
-            "generation": list(gens),
-            "payload_kg": result.stage_payloads,
-            "best_cost": result.history,
-        },
-    )
+    with out:  # a failure while writing removes the folder this run made
+        path = policy.to_json(out.make() / "policy.json")
+        gens = range(1, len(result.history) + 1)
+        write_csv(
+            out.path / "learning_curve.csv",
+            {
+                "generation": list(gens),
+                "payload_kg": result.stage_payloads,
+                "best_cost": result.history,
+            },
+        )
     verdict = "meets" if report.success else "does NOT meet"
     print(
         f"cost {result.cost:.4f} after {result.evaluations} rollouts in {result.wall_time:.0f} s; "

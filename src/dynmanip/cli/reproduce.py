@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ._common import OutputDir
+
 
 def register(sub) -> None:
     from ..studies import case_names
@@ -30,7 +32,9 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..studies import reproduce
 
-    results = reproduce(args.cases or None, args.out)
+    out = OutputDir(args.out)  # an unusable --out is refused before any case runs
+    with out:  # a failed run removes the folders it made
+        results = reproduce(args.cases or None, out.path)
     failed = 0
     for res in results:
         bad = [c for c in res.checks if not c.passed]

@@ -5,12 +5,14 @@ from __future__ import annotations
 import argparse
 import contextlib
 import logging
+import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from ._common import (
     CLIError,
+    OutputDir,
     add_robot_arguments,
     count_arg,
     number_arg,
@@ -155,7 +157,14 @@ def _dask(args, timeout: float) -> Iterator[Any]:
                 raise CLIError(f"--scheduler: {exc}") from None
         else:
             where = f"a local Dask cluster of {args.workers} worker(s)"
+            # The workers' scratch space (dask-scratch-space) goes to a folder removed after
+            # the cluster closes, not to the working or the temporary directory.
+            scratch = stack.enter_context(
+                tempfile.TemporaryDirectory(prefix="dynmanip-dask-", ignore_cleanup_errors=True)
+            )
+            stack.enter_context(dask.config.set({"temporary-directory": scratch}))  # scheduler
             cluster = LocalCluster(
+                local_directory=scratch,
                 n_workers=args.workers,
                 threads_per_worker=1,
                 dashboard_address=":0",
@@ -236,60 +245,62 @@ def run(args: argparse.Namespace) -> int:
     if args.timeout is not None and not on_dask:
         raise CLIError("--timeout applies to --workers or --scheduler")
     timeout = check_timeout("timeout", DEFAULT_TIMEOUT if args.timeout is None else args.timeout)
+    out = OutputDir(args.out)  # checked now, made only when there is something to write
     count = args.grid**robot.n if args.grid is not None else args.samples
-    with contextlib.ExitStack() as stack:
-        client = None
-        if on_dask:
-            _import_dask()  # before holding the log records: the import makes its loggers
-            stack.enter_context(_held_log_records())
-            client = stack.enter_context(_dask(args, timeout))
-        bar = stack.enter_context(
-            progress_bar(
-                total=count,
-                unit="state",
-                delay=0.5,  # quick runs and early errors print no bar
-                disable=args.no_progress,
+    with out:
+        with contextlib.ExitStack() as stack:
+            client = None
+            if on_dask:
+                _import_dask()  # before holding the log records: the import makes its loggers
+                stack.enter_context(_held_log_records())
+                client = stack.enter_context(_dask(args, timeout))
+            bar = stack.enter_context(
+                progress_bar(
+                    total=count,
+                    unit="state",
+                    delay=0.5,  # quick runs and early errors print no bar
+                    disable=args.no_progress,
+                )
             )
-        )
-        try:
-            result = sweep(
-                robot,
-                **states,
-                bins=args.bins,
-                r_max=args.r_max,
-                worst=args.worst,
-                client=client,
-                progress=bar.update,
-                timeout=timeout if on_dask else None,
-            )
-        except ClusterError as exc:
-            raise CLIError(str(exc)) from None
+            try:
+                result = sweep(
+                    robot,
+                    **states,
+                    bins=args.bins,
+                    r_max=args.r_max,
+                    worst=args.worst,
+                    client=client,
+                    progress=bar.update,
+                    timeout=timeout if on_dask else None,
+                )
+            except ClusterError as exc:
+                raise CLIError(str(exc)) from None
 
-    st = result.stats
-    edges = st.edges
-    args.out.mkdir(parents=True, exist_ok=True)
-    write_csv(
-        args.out / "radius_histogram.csv",
-        {
-            "bin_low": edges[:-1],
-            "bin_high": edges[1:],
-            "count_moving": st.hist_moving,
-            "count_static": st.hist_static,
-        },
-    )
-    worst_cols = {
-        "state": st.worst_index,
-        "radius_moving": st.worst_moving,
-        "radius_static": st.worst_static,
-    }
-    for j in range(robot.n):
-        worst_cols[f"q{j + 1}"] = st.worst_q[:, j]
-    for j in range(robot.n):
-        worst_cols[f"qd{j + 1}"] = st.worst_qd[:, j]
-    write_csv(args.out / "worst_states.csv", worst_cols)
-    summary = result.to_dict()
-    write_json(args.out / "summary.json", summary)
-    save_figure(radius_histogram_figure(result), args.out / "radius_histogram")
+        st = result.stats
+        edges = st.edges
+        folder = out.make()  # only now: a failed sweep leaves no folder behind
+        write_csv(
+            folder / "radius_histogram.csv",
+            {
+                "bin_low": edges[:-1],
+                "bin_high": edges[1:],
+                "count_moving": st.hist_moving,
+                "count_static": st.hist_static,
+            },
+        )
+        worst_cols = {
+            "state": st.worst_index,
+            "radius_moving": st.worst_moving,
+            "radius_static": st.worst_static,
+        }
+        for j in range(robot.n):
+            worst_cols[f"q{j + 1}"] = st.worst_q[:, j]
+        for j in range(robot.n):
+            worst_cols[f"qd{j + 1}"] = st.worst_qd[:, j]
+        write_csv(folder / "worst_states.csv", worst_cols)
+        summary = result.to_dict()
+        write_json(folder / "summary.json", summary)
+        save_figure(radius_histogram_figure(result), folder / "radius_histogram")
     mode = f"grid {args.grid}^{robot.n}" if args.grid is not None else f"{args.samples} samples"
     print(f"robot: {robot.name}  states: {summary['states']} ({mode}, seed {args.seed})")
     print(f"joint speed |qd| = {args.speed:g} rad/s, direction: {summary['direction_mode']}")
@@ -302,5 +313,5 @@ def run(args: argparse.Namespace) -> int:
         f"mean r*: moving {result.mean_radius:.4f} m/s^2, at rest {result.mean_radius_static:.4f}"
         f" m/s^2; r* = 0 at {st.zero_moving} moving / {st.zero_static} resting states"
     )
-    print(f"wrote {args.out}/radius_histogram.png|svg|csv, worst_states.csv, summary.json")
+    print(f"wrote {out.path}/radius_histogram.png|svg|csv, worst_states.csv, summary.json")
     return 0

@@ -9,6 +9,7 @@ import numpy as np
 
 from ._common import (
     CLIError,
+    OutputDir,
     add_robot_arguments,
     option_names,
     progress_bar,
@@ -52,9 +53,6 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from .._validation import MAX_INSTANTS, check_count
-    from ..analysis import analyze
-    from ..plotting import capability_vs_time_figure, polytope_figure
-    from ..report import save_figure, write_csv, write_json
     from ..states import States, analyze_along
 
     robot = robot_from_args(args)
@@ -67,6 +65,7 @@ def run(args: argparse.Namespace) -> int:
         check_count(
             "instants", args.instants.size, maximum=MAX_INSTANTS, why="a figure and four files each"
         )
+    out = OutputDir(args.out)  # checked now, made only when there is something to write
     states = States.read_csv(args.input, robot.n)
     instants = _instant_indices(states.t, args.instants)
     N = len(states)
@@ -74,13 +73,35 @@ def run(args: argparse.Namespace) -> int:
         res = analyze_along(
             robot, states, direction=args.direction, chunk_size=1024, progress=bar.update
         )
+    with out:  # a failure while writing removes the folder this run made
+        summary, drawn, source = _write(out.make(), args, robot, states, res, instants)
+    print(f"robot: {robot.name}  steps: {N}  duration: {summary['duration']:g} s")
+    print(f"joint velocities: {source}")
+    print(
+        f"r*: min {summary['radius_min']:.4f} m/s^2 at t = {summary['radius_min_t']:g} s, "
+        f"max {summary['radius_max']:.4f}; r* = 0 at {summary['steps_with_zero_radius']} steps"
+    )
+    print(
+        f"max |x_vel| {summary['x_vel_norm_max']:.4f} m/s^2, "
+        f"max |x_grav| {summary['x_grav_norm_max']:.4f} m/s^2"
+    )
+    print(f"wrote {out.path}/results.csv, capability_vs_time.png|svg|csv, {', '.join(drawn)}")
+    return 0
+
+
+def _write(folder: Path, args, robot, states, res, instants) -> tuple[dict, list[str], str]:
+    """results.csv, the plots over time, the polytopes at the instants and summary.json."""
+    from ..analysis import analyze
+    from ..plotting import capability_vs_time_figure, polytope_figure
+    from ..report import save_figure, write_csv, write_json
+
+    N = len(states)
     names = list(robot.task_axes)
-    args.out.mkdir(parents=True, exist_ok=True)
-    write_csv(args.out / "results.csv", {"t": states.t, **res.columns(axis_names=names)})
+    write_csv(folder / "results.csv", {"t": states.t, **res.columns(axis_names=names)})
     differentiated = states.qd_source == "differentiated"
     how = "differentiated" if differentiated else "given"
     title = f"{res.robot}: capability along the trajectory (qd {how})"
-    stem = args.out / "capability_vs_time"
+    stem = folder / "capability_vs_time"
     write_csv(
         stem.with_suffix(".csv"),
         {
@@ -94,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
     drawn = []
     for i in instants:
         a = analyze(robot, states.q[i], states.qd[i])
-        stem = args.out / _stem_name(states, i, instants)
+        stem = folder / _stem_name(states, i, instants)
         V = a.polytope.vertices
         write_csv(stem.with_suffix(".csv"), {f"vertex_{c}": V[:, j] for j, c in enumerate(names)})
         write_json(
@@ -135,19 +156,8 @@ def run(args: argparse.Namespace) -> int:
         "x_grav_norm_max": float(np.linalg.norm(res.x_grav, axis=1).max()),
         "polytopes_at": [float(states.t[i]) for i in instants],
     }
-    write_json(args.out / "summary.json", summary)
-    print(f"robot: {robot.name}  steps: {N}  duration: {summary['duration']:g} s")
-    print(f"joint velocities: {source}")
-    print(
-        f"r*: min {summary['radius_min']:.4f} m/s^2 at t = {summary['radius_min_t']:g} s, "
-        f"max {summary['radius_max']:.4f}; r* = 0 at {summary['steps_with_zero_radius']} steps"
-    )
-    print(
-        f"max |x_vel| {summary['x_vel_norm_max']:.4f} m/s^2, "
-        f"max |x_grav| {summary['x_grav_norm_max']:.4f} m/s^2"
-    )
-    print(f"wrote {args.out}/results.csv, capability_vs_time.png|svg|csv, {', '.join(drawn)}")
-    return 0
+    write_json(folder / "summary.json", summary)
+    return summary, drawn, source
 
 
 def _instant_indices(t: np.ndarray, instants) -> list[int]:

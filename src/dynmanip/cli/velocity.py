@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ._common import (
+    OutputDir,
     add_robot_arguments,
     dump_json,
     format_vector,
@@ -64,9 +65,13 @@ def run(args: argparse.Namespace) -> int:
     from ..velocity_map import velocity_analysis
 
     speed = check_number("speed", args.speed, minimum=0, unit="rad/s")  # before any output
+    out = OutputDir(args.out) if args.out else None  # checked now, made when written to
     robot = robot_from_args(args)
     va = velocity_analysis(robot, args.q, fraction=args.fraction, qd_scale=args.qd_limits)
-    files = write_figure(va, speed, Path(args.out)) if args.out else []
+    files = []
+    if out is not None:
+        with out:  # a failure while writing removes the folder this run made
+            files = write_figure(va, speed, out.path)
     if args.json:
         out = va.to_dict(args.speed)
         if files:
