@@ -389,6 +389,38 @@ def test_warnings_are_dropped_on_failure_and_shown_on_success(monkeypatch, capsy
         assert main(["analyze", *CASE_A]) == 0
 
 
+_LOGS_THEN = """
+import logging, sys
+import dynmanip.analysis as analysis
+from dynmanip.cli import main
+
+real = analysis.analyze
+
+def logs_then(*args, **kwargs):
+    logging.getLogger("somelib").warning("building the font cache")
+    if {fail}:
+        raise ValueError("qd is too large: ...")
+    return real(*args, **kwargs)
+
+analysis.analyze = logs_then
+sys.exit(main(["analyze", "--q", "0,0,0"]))
+"""
+
+
+@pytest.mark.parametrize("fail", [True, False])
+def test_library_log_records_are_dropped_on_failure_and_shown_on_success(fail):
+    env = {**os.environ, "PYTHONPATH": str(SRC), "MPLBACKEND": "Agg"}
+    proc = subprocess.run(
+        [sys.executable, "-c", _LOGS_THEN.format(fail=fail)],
+        capture_output=True, text=True, env=env, timeout=60,
+    )  # fmt: skip
+    if fail:
+        assert proc.returncode == 2
+        assert proc.stderr.splitlines() == ["dynmanip analyze: error: --qd is too large: ..."]
+    else:
+        assert proc.returncode == 0 and proc.stderr.splitlines() == ["building the font cache"]
+
+
 def test_an_overflowing_speed_is_a_value_error_not_an_overflow(tmp_path, capsys):
     out = tmp_path / "fig"
     one_error_line(

@@ -93,16 +93,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     Returns the exit status: 0 on success, 2 after one line on stderr for bad
     input or output that cannot be written (a full disk, a closed stdout).
     Warnings raised while a command runs (numpy's RuntimeWarning, a
-    dependency's UserWarning) are shown after it succeeds and dropped when
-    it fails, so that a failure stays one line.  A reader that stops reading
-    (``dynmanip ... | head``) is not an error: the rest of the output is
-    dropped silently and the status is the command's.
+    dependency's UserWarning) and what libraries log are shown after it
+    succeeds and dropped when it fails, so that a failure stays one line.  A
+    reader that stops reading (``dynmanip ... | head``) is not an error: the
+    rest of the output is dropped silently and the status is the command's.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     # The command line writes figures to files and never shows them.
     os.environ.setdefault("MPLBACKEND", "Agg")
+    from ._common import held_log_records
+
     with warnings.catch_warnings(record=True) as caught:
-        code, command = _run(argv)
+        with held_log_records() as held:
+            code, command = _run(argv)
+            if code == 2:  # the one error line is written: nothing else
+                held.clear()
         code = _finish_output(code, command)
     if code != 2:
         for w in caught:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
 import os
 import shutil
@@ -28,6 +29,7 @@ __all__ = [
     "format_vector",
     "option_names",
     "progress_bar",
+    "held_log_records",
 ]
 
 
@@ -269,6 +271,58 @@ def progress_bar(**kwargs) -> Iterator[Any]:
         raise
     finally:
         bar.close()
+
+
+@contextmanager
+def held_log_records() -> Iterator[list]:
+    """Hold what libraries log while a command runs, as :func:`main` holds warnings.
+
+    Every handler of every logger that exists now (and Python's last-resort
+    stderr handler, when the root logger has none) is replaced by one that
+    keeps the records.  After success each record goes to the handlers that
+    would have emitted it; after a failure they are dropped, so that the
+    error stays the only line on stderr.  Loggers a library creates later
+    are not held (hold again after importing it, as ``sweep`` does for Dask).
+    Yields the list of held records; clearing it drops them.
+    """
+    held: list[tuple[logging.Logger, logging.LogRecord]] = []
+
+    class _Hold(logging.Handler):
+        def __init__(self, owner: logging.Logger) -> None:
+            super().__init__()
+            self.owner = owner
+
+        def emit(self, record: logging.LogRecord) -> None:
+            held.append((self.owner, record))
+
+    root = logging.getLogger()
+    loggers = [root] + [
+        lg
+        for lg in list(logging.Logger.manager.loggerDict.values())
+        if isinstance(lg, logging.Logger)
+    ]
+    saved = {lg: lg.handlers[:] for lg in loggers if lg.handlers}
+    last_resort = root not in saved
+    for lg in [*saved, *([root] if last_resort else [])]:
+        lg.handlers = [_Hold(lg)]
+    try:
+        yield held
+    finally:
+        for lg, handlers in saved.items():
+            lg.handlers = handlers
+        if last_resort:
+            root.handlers = []
+    caught_below_root = {id(r) for lg, r in held if lg is not root}
+    for lg, record in held:  # only reached on success
+        if lg is root and last_resort:
+            if id(record) in caught_below_root or logging.lastResort is None:
+                continue
+            handlers = [logging.lastResort]
+        else:
+            handlers = saved[lg]
+        for handler in handlers:
+            if record.levelno >= handler.level:
+                handler.handle(record)
 
 
 def dump_json(obj: Any, stream=None) -> None:

@@ -15,6 +15,7 @@ from ._common import (
     OutputDir,
     add_robot_arguments,
     count_arg,
+    held_log_records,
     number_arg,
     option_names,
     progress_bar,
@@ -190,35 +191,6 @@ def _reason(exc: BaseException) -> str:
     return text if len(text) <= 120 else text[:120] + "..."
 
 
-@contextlib.contextmanager
-def _held_log_records() -> Iterator[None]:
-    """Hold what libraries log (Dask's client and scheduler messages) while the sweep runs:
-    handed to their handlers after it succeeds, dropped when it fails, like warnings."""
-    held: list[logging.LogRecord] = []
-
-    class _Hold(logging.Handler):
-        def emit(self, record: logging.LogRecord) -> None:
-            held.append(record)
-
-    manager = logging.Logger.manager
-    loggers = [logging.getLogger()] + [
-        lg for lg in list(manager.loggerDict.values()) if isinstance(lg, logging.Logger)
-    ]
-    saved = {lg: lg.handlers[:] for lg in loggers if lg.handlers}
-    hold = _Hold()
-    for lg in saved:
-        lg.handlers = [hold]
-    try:
-        yield
-    finally:
-        for lg, handlers in saved.items():
-            lg.handlers = handlers
-    for record in held:  # only reached on success
-        for handler in saved.get(logging.getLogger(record.name), []):
-            if record.levelno >= handler.level:
-                handler.handle(record)
-
-
 def run(args: argparse.Namespace) -> int:
     from .._validation import DEFAULT_TIMEOUT, MAX_WORKERS, check_count, check_timeout
     from ..plotting import radius_histogram_figure
@@ -251,8 +223,8 @@ def run(args: argparse.Namespace) -> int:
         with contextlib.ExitStack() as stack:
             client = None
             if on_dask:
-                _import_dask()  # before holding the log records: the import makes its loggers
-                stack.enter_context(_held_log_records())
+                _import_dask()  # before holding its log records: the import makes its loggers
+                stack.enter_context(held_log_records())
                 client = stack.enter_context(_dask(args, timeout))
             bar = stack.enter_context(
                 progress_bar(
