@@ -81,6 +81,7 @@ NUMBER_CASES = [
     (["posture", *POSTURE, "--points", "1_0"], "'1_0' is not a whole number"),
     (["posture", *POSTURE, "--points", "2.5"], "'2.5' is not a whole number"),
     (["sweep", "--samples", "1_000", "--out", NOWHERE], "'1_000' is not a whole number"),
+    (["sweep", "--samples", "10", "--seed", "9" * 5000, "--out", NOWHERE], "has too many digits"),
 ]
 
 

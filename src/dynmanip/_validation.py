@@ -403,7 +403,10 @@ def parse_count(text: str) -> int:
     """
     t = text.strip()
     if _INTEGER.fullmatch(t):
-        return int(t)
+        try:
+            return int(t)
+        except ValueError:  # more digits than Python converts (sys.get_int_max_str_digits)
+            raise ValueError(f"{_shown(t)} has too many digits") from None
     if _NUMBER.fullmatch(t):
         value = float(t)
         if math.isfinite(value) and value == int(value):

@@ -88,7 +88,10 @@ def register(sub) -> None:
     )
     where = parser.add_mutually_exclusive_group()
     where.add_argument(
-        "--workers", type=count_arg("--workers"), default=None, help="start a local Dask cluster"
+        "--workers",
+        type=count_arg("--workers"),
+        default=None,
+        help="start a local Dask cluster of N worker processes (at most 256)",
     )
     where.add_argument("--scheduler", default=None, help="address of a Dask scheduler")
     parser.add_argument(
