@@ -4,8 +4,9 @@ A user pastes them, so the suite does too: each block runs in a fresh
 temporary folder that sees the repository's ``tests/``, ``examples/`` and
 ``benchmarks/`` folders, as a user at the repository root would.  The python
 blocks of one file run in order in one interpreter (a later block may use
-the names of an earlier one); each bash block (of a console block, its ``$ ``
-lines) runs with ``set -e -o pipefail``.  A block the suite cannot run is
+the names of an earlier one); each bash block runs with ``set -e -o
+pipefail``; each ``$ `` command of a console block runs, and must print the
+error line shown below it (with status 2) if one is shown.  A block the suite cannot run is
 marked in the document itself, on the line before it, with the reason shown
 to the reader::
 
@@ -71,11 +72,15 @@ ALL = [b for doc in DOCUMENTS for b in blocks(doc)]
 RUNNABLE = [b for b in ALL if b.lang in ("bash", "console", "python")]
 
 
-def shell_code(block: Block) -> str:
-    """The commands of a bash block, or the ``$ `` lines of a console block (output dropped)."""
-    if block.lang == "console":
-        return "".join(ln[2:] + "\n" for ln in block.code.splitlines() if ln.startswith("$ "))
-    return block.code
+def console_commands(block: Block) -> list[tuple[str, str | None]]:
+    """The ``$ `` commands of a console block, each with the error line shown after it (if any)."""
+    commands: list[tuple[str, str | None]] = []
+    for line in block.code.splitlines():
+        if line.startswith("$ "):
+            commands.append((line[2:], None))
+        elif commands and " error: " in line and commands[-1][1] is None:
+            commands[-1] = (commands[-1][0], line.strip())
+    return commands
 
 
 def _workdir(tmp_path: Path) -> Path:
@@ -85,9 +90,16 @@ def _workdir(tmp_path: Path) -> Path:
     return tmp_path
 
 
-def _run(args: list[str], cwd: Path, where: str) -> None:
+def _run(args: list[str], cwd: Path, where: str, error: str | None = None) -> None:
+    """Run a documented command; it must succeed, or fail with the one error line shown."""
     env = {**os.environ, "MPLBACKEND": "Agg", "PYTHONPATH": str(ROOT / "src")}
     done = subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=TIMEOUT)
+    if error is not None:
+        assert done.returncode == 2, (
+            f"{where}: expected the error shown, got exit {done.returncode}"
+        )
+        assert done.stderr.strip() == error, f"{where}: the doc shows\n{error}\ngot\n{done.stderr}"
+        return
     if done.returncode != 0:
         pytest.fail(
             f"{where} failed (exit {done.returncode}):\n{done.stdout[-3000:]}\n"
@@ -101,8 +113,12 @@ def _run(args: list[str], cwd: Path, where: str) -> None:
 def test_shell_block_runs(block, tmp_path):
     if block.skip:
         pytest.skip(block.skip)
-    code = shell_code(block)
-    _run(["bash", "-e", "-o", "pipefail", "-c", code], _workdir(tmp_path), block.where)
+    cwd = _workdir(tmp_path)
+    if block.lang == "console":  # each command, and the error it is shown to print
+        for command, error in console_commands(block):
+            _run(["bash", "-o", "pipefail", "-c", command], cwd, f"{block.where}: {command}", error)
+    else:
+        _run(["bash", "-e", "-o", "pipefail", "-c", block.code], cwd, block.where)
 
 
 @pytest.mark.parametrize("doc", DOCUMENTS, ids=lambda p: str(p.relative_to(ROOT)))
@@ -159,4 +175,6 @@ def test_nothing_that_ships_names_a_path_of_a_machine():
         if path.is_file() and path.suffix in (".md", ".json", ".csv", ".py", ".txt"):
             text = path.read_text(encoding="utf-8", errors="replace")
             found = MACHINE_PATH.search(text)
-            assert not found, f"{path.relative_to(ROOT)}: {text[found.start():found.start() + 60]}"
+            assert not found, (
+                f"{path.relative_to(ROOT)}: {text[found.start() : found.start() + 60]}"
+            )

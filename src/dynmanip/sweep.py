@@ -21,22 +21,36 @@ anywhere.  :func:`sweep` runs the blocks in this process, or on a Dask
 ``distributed.Client`` (``client=``): the robot is scattered once to every
 worker, each task gets a block number and returns one :class:`SweepStats`,
 and the client merges them in block order -- the same merges in the same
-order as in-process, hence the same numbers.
+order as in-process, hence the same numbers.  At most :data:`IN_FLIGHT`
+blocks are submitted ahead of the one being merged, and with ``timeout=``
+no wait for the cluster lasts longer than that without an answer
+(:class:`ClusterError`).
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_direction, check_number
+from ._validation import (
+    MAX_BINS,
+    MAX_CHUNK_SIZE,
+    MAX_SWEEP_STATES,
+    MAX_WORST,
+    check_count,
+    check_direction,
+    check_number,
+    check_timeout,
+)
 from .analysis import DEFAULT_CHUNK_SIZE, analyze_terms_batch
 
 __all__ = [
+    "ClusterError",
     "SweepSpec",
     "SweepStats",
     "SweepResult",
@@ -47,6 +61,12 @@ __all__ = [
 ]
 
 DEFAULT_BINS = 40
+
+IN_FLIGHT = 64
+"""Blocks submitted to a Dask cluster ahead of the one being merged: enough to keep a
+large cluster busy, few enough that 10^10 states do not mean 300 000 futures at once."""
+
+_STATES_WHY = "about a week of computing on one core"
 
 
 @dataclass(frozen=True)
@@ -299,18 +319,25 @@ def sweep_spec(
     """Validate the sweep options and describe the states (see :func:`sweep`)."""
     if (grid is None) == (samples is None):
         raise ValueError("give exactly one of grid= (points per joint) or samples=")
-    if grid is not None and (isinstance(grid, bool) or int(grid) != grid or grid < 1):
-        raise ValueError(f"grid must be a positive integer, got {grid!r}")
-    bad_samples = isinstance(samples, bool) or int(samples or 0) != samples or samples < 1
-    if samples is not None and bad_samples:
-        raise ValueError(f"samples must be a positive integer, got {samples!r}")
-    if grid is not None and int(grid) ** robot.n > 10**12:
-        raise ValueError(f"grid={grid} gives {int(grid) ** robot.n:.3g} states; use samples=")
+    if grid is not None:
+        grid = check_count("grid", grid, maximum=MAX_SWEEP_STATES)
+        if grid**robot.n > MAX_SWEEP_STATES:
+            raise ValueError(
+                f"grid must give at most {MAX_SWEEP_STATES:.0e} states ({_STATES_WHY}), got "
+                f"{grid}^{robot.n} = {grid**robot.n:.3g}; use samples="
+            )
+    if samples is not None:
+        samples = check_count("samples", samples, maximum=MAX_SWEEP_STATES, why=_STATES_WHY)
     speed = check_number("speed", speed, minimum=0, unit="rad/s")
-    if int(seed) != seed or seed < 0:
+    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    if chunk_size < 1 or chunks_per_block < 1:
-        raise ValueError("chunk_size and chunks_per_block must be positive")
+    chunk_size = check_count(
+        "chunk_size", chunk_size, maximum=MAX_CHUNK_SIZE, why="about 10 kB of memory per state"
+    )
+    if isinstance(chunks_per_block, bool) or int(chunks_per_block) != chunks_per_block:
+        raise ValueError(f"chunks_per_block must be a positive integer, got {chunks_per_block!r}")
+    if chunks_per_block < 1:
+        raise ValueError(f"chunks_per_block must be a positive integer, got {chunks_per_block!r}")
     d = None if direction is None else tuple(check_direction("direction", direction, robot.n))
     lo = np.where(np.isfinite(robot.q_min), robot.q_min, -np.pi)
     hi = np.where(np.isfinite(robot.q_max), robot.q_max, np.pi)
@@ -326,6 +353,74 @@ def sweep_spec(
         chunk_size=int(chunk_size),
         chunks_per_block=int(chunks_per_block),
     )
+
+
+class ClusterError(RuntimeError):
+    """The Dask cluster did not answer in time, has or kept no workers, or lost the work."""
+
+
+def _on_cluster(client, robot, spec, edges, worst, total, progress, timeout):
+    """Run the blocks on ``client``, at most IN_FLIGHT ahead, merging them in block order."""
+    from concurrent.futures import CancelledError
+
+    from distributed import KilledWorker
+
+    address = str(client.scheduler.address)
+    waits = {} if timeout is None else {"timeout": timeout}
+    block_states = spec.chunk_size * spec.chunks_per_block
+    try:
+        if timeout is not None:
+            client.wait_for_workers(1, timeout=timeout)
+        remote_robot = client.scatter(robot, broadcast=True, hash=False, **waits)
+    except (TimeoutError, OSError) as exc:
+        raise ClusterError(
+            f"the Dask scheduler {address} has no worker that answers"
+            + (f" within {timeout:g} s" if timeout is not None else "")
+            + f" ({_reason(exc)})"
+        ) from None
+    pending: deque = deque()
+    submitted = 0
+    for b in range(spec.n_blocks):  # merged in block order: same as in-process
+        while submitted < spec.n_blocks and len(pending) < IN_FLIGHT:
+            pending.append(
+                client.submit(run_block, remote_robot, spec, submitted, edges, worst, pure=False)
+            )
+            submitted += 1
+        fut = pending.popleft()
+        try:
+            stats = _result(client, fut, timeout, address)
+        except (CancelledError, KilledWorker, OSError) as exc:
+            raise ClusterError(
+                f"the Dask cluster at {address} lost block {b} of {spec.n_blocks} ({_reason(exc)})"
+            ) from None
+        total = total.merge(stats, worst)
+        if progress is not None:
+            progress(min(block_states, spec.count - b * block_states))
+    return total
+
+
+def _result(client, fut, timeout, address: str) -> SweepStats:
+    """A block's result; every ``timeout`` s the scheduler must confirm it still has workers."""
+    while True:
+        try:
+            return fut.result(timeout=timeout)
+        except TimeoutError:  # computing, or nobody is left to compute
+            try:
+                workers = client.nthreads(callback_timeout=timeout)
+            except (TimeoutError, OSError) as exc:
+                raise ClusterError(
+                    f"no answer from the Dask scheduler {address} within {timeout:g} s "
+                    f"({_reason(exc)})"
+                ) from None
+            if not workers:
+                raise ClusterError(
+                    f"the Dask scheduler {address} has no workers left to compute on"
+                ) from None
+
+
+def _reason(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 120 else text[:120] + "..."
 
 
 def _radii(robot, Q, QD, chunk_size):
@@ -359,10 +454,12 @@ def run_block(robot, spec: SweepSpec, block: int, edges, worst: int) -> SweepSta
 
 def check_reductions(bins, worst, r_max) -> tuple[int, int]:
     """Validate the histogram and worst-state options of :func:`sweep`; returns (bins, worst)."""
-    if isinstance(bins, bool) or int(bins) != bins or bins < 1:
-        raise ValueError(f"bins must be a positive integer, got {bins!r}")
-    if isinstance(worst, bool) or int(worst) != worst or worst < 0:
-        raise ValueError(f"worst must be a non-negative integer, got {worst!r}")
+    bins = check_count(
+        "bins", bins, maximum=MAX_BINS, why="a histogram with more bars is unreadable"
+    )
+    worst = check_count(
+        "worst", worst, minimum=0, maximum=MAX_WORST, why="a list, not a copy of the sweep"
+    )
     if r_max is not None and not (math.isfinite(r_max) and r_max > 0):
         raise ValueError(f"r_max must be a positive number, got {r_max!r}")
     return int(bins), int(worst)
@@ -394,6 +491,7 @@ def sweep(
     chunks_per_block: int = 8,
     client=None,
     progress: Callable[[int], object] | None = None,
+    timeout: float | None = None,
 ) -> SweepResult:
     """Distribution of r* with and without velocity over a grid or sample of joint positions.
 
@@ -405,6 +503,8 @@ def sweep(
         states at the centres of equal cells; the limits themselves are not sampled).
     samples : int, optional
         Number of uniform samples within the joint ranges (give grid or samples).
+        A sweep visits at most :data:`~dynmanip._validation.MAX_SWEEP_STATES`
+        (10^10) states.
     seed : int, default 0
         Seed of the samples and sampled directions; recorded in the result.
     speed : float, default 1.0
@@ -413,22 +513,38 @@ def sweep(
         Joint-space direction of ``qd`` (normalized); by default one uniformly
         random direction per state.
     bins : int, default 40
-        Histogram bins over ``[0, r_max]``.
+        Histogram bins over ``[0, r_max]``, at most ``MAX_BINS`` (10 000).
     r_max : float, optional
         Upper histogram edge in m/s^2; by default 1.25 times the largest r*
         of the first chunk.
     worst : int, default 10
-        Number of worst states (smallest r* with velocity) to keep.
+        Number of worst states (smallest r* with velocity) to keep, at most
+        ``MAX_WORST`` (100 000).
     chunk_size, chunks_per_block : int
-        States per chunk and chunks per block (one task).
+        States per chunk (at most ``MAX_CHUNK_SIZE``, 100 000) and chunks per
+        block (one task).
     client : distributed.Client, optional
         Run the blocks on this Dask cluster instead of in this process.
     progress : callable, optional
         Called with the number of states finished after each block.
+    timeout : float, optional
+        With ``client``: seconds to wait for any one answer from the cluster --
+        a worker to join, the robot to be scattered, and, while a block is
+        computing, the scheduler to confirm every ``timeout`` seconds that it
+        still has workers (a block may compute for longer).  None waits as
+        long as Dask's own defaults do.
 
     Returns
     -------
     SweepResult
+
+    Raises
+    ------
+    ValueError
+        For bad options (see :func:`sweep_spec`, :func:`check_reductions`).
+    ClusterError
+        When the cluster does not answer within ``timeout``, has or keeps no
+        workers, or loses a block.
 
     Examples
     --------
@@ -448,6 +564,7 @@ def sweep(
         chunks_per_block=chunks_per_block,
     )
     bins, worst = check_reductions(bins, worst, r_max)
+    timeout = None if timeout is None else check_timeout("timeout", timeout)
     edges = _edges(robot, spec, bins, r_max)
     total = SweepStats.empty(edges, spec.n)
     block_states = spec.chunk_size * spec.chunks_per_block
@@ -459,16 +576,7 @@ def sweep(
                 progress(min(block_states, spec.count - b * block_states))
     else:
         scheduler = str(client.scheduler.address)
-        remote_robot = client.scatter(robot, broadcast=True, hash=False)
-        futures = [
-            client.submit(run_block, remote_robot, spec, b, edges, worst, pure=False)
-            for b in range(spec.n_blocks)
-        ]
-        for b in range(len(futures)):  # merged in block order: same as in-process
-            fut, futures[b] = futures[b], None
-            total = total.merge(fut.result(), worst)
-            if progress is not None:
-                progress(min(block_states, spec.count - b * block_states))
+        total = _on_cluster(client, robot, spec, edges, worst, total, progress, timeout)
     n = max(total.count, 1)
     return SweepResult(
         robot=robot.name,

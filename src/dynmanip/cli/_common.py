@@ -4,21 +4,32 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
+import os
+import shutil
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 __all__ = [
     "CLIError",
+    "OutputDir",
     "parse_vector",
     "add_robot_arguments",
     "robot_from_args",
     "vector_arg",
+    "number_arg",
+    "count_arg",
     "dump_json",
     "format_vector",
     "option_names",
+    "progress_bar",
+    "held_log_records",
 ]
 
 
@@ -27,46 +38,29 @@ class CLIError(ValueError):
 
 
 def parse_vector(text: str, name: str | None = "vector") -> np.ndarray:
-    """Parse ``"1.5,-0.2, 3"`` (commas and/or spaces) into a float vector.
+    """Parse ``"1.5,-0.2, 3"`` (commas and/or spaces) into a finite float vector.
 
-    Also accepts ``pi`` multiples such as ``pi/2`` or ``-pi/2`` for convenience.
+    Each entry follows the package's one number grammar
+    (:func:`dynmanip._validation.parse_number`, shared with the CSV reader):
+    decimal literals and multiples of pi such as ``pi/2`` or ``-pi/2``.
     Error messages start with ``name:`` unless ``name`` is None.
     """
+    from .._validation import parse_number
+
     where = f"{name}: " if name else ""
+    shown = text if len(text) <= 80 else text[:80] + "..."
     fields = [f.strip() for f in text.split(",")] if "," in text else text.split()
     if not text.strip():
-        raise CLIError(f"{where}expected comma-separated numbers, got {text!r}")
+        raise CLIError(f"{where}expected comma-separated numbers, got {shown!r}")
     if any(not f for f in fields):
-        raise CLIError(f"{where}empty entry in {text!r}")
-    parts = [p for f in fields for p in f.split()]
+        raise CLIError(f"{where}empty entry in {shown!r}")
     values = []
-    for p in parts:
+    for p in (p for f in fields for p in f.split()):
         try:
-            if "_" in p:  # float() would read "1_0" as 10
-                raise ValueError(p)
-            values.append(_parse_number(p))
-        except (ValueError, ZeroDivisionError, OverflowError):
-            raise CLIError(f"{where}{p!r} is not a number (in {text!r})") from None
-    arr = np.array(values, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise CLIError(f"{where}values must be finite, got {text!r}")
-    return arr
-
-
-def _parse_number(token: str) -> float:
-    t = token.strip().lower()
-    sign = -1.0 if t.startswith("-") else 1.0
-    body = t.lstrip("+-")
-    if body.startswith("pi"):
-        rest = body[2:]
-        if rest == "":
-            return sign * math.pi
-        if rest.startswith("/"):
-            return sign * math.pi / float(rest[1:])
-        if rest.startswith("*"):
-            return sign * math.pi * float(rest[1:])
-        raise ValueError(token)
-    return float(t)
+            values.append(parse_number(p))
+        except ValueError as exc:
+            raise CLIError(f"{where}{exc} (in {shown!r})") from None
+    return np.array(values, dtype=float)
 
 
 def vector_arg(name: str):
@@ -79,6 +73,38 @@ def vector_arg(name: str):
             raise argparse.ArgumentTypeError(str(exc)) from None
 
     convert.__name__ = name  # argparse shows this name in its messages
+    return convert
+
+
+def number_arg(name: str):
+    """An argparse ``type=`` for one number of the package's grammar (``2.5``, ``pi/2``).
+
+    ``inf`` and ``nan`` pass, so that the option's own check names its range
+    (``--speed must be a finite non-negative number ...``).
+    """
+    from .._validation import parse_number
+
+    def convert(text: str) -> float:
+        try:
+            return parse_number(text, finite=False)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = name
+    return convert
+
+
+def count_arg(name: str):
+    """An argparse ``type=`` for a whole number (``800``, ``-1``, ``1e6``; not ``1_0``, ``2.5``)."""
+    from .._validation import parse_count
+
+    def convert(text: str) -> int:
+        try:
+            return parse_count(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    convert.__name__ = name
     return convert
 
 
@@ -128,10 +154,16 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
         help="symmetric torque limits N m, comma-separated (default: from the model)",
     )
     group.add_argument(
-        "--gravity", type=float, default=9.81, help="gravitational acceleration m/s^2 (9.81)"
+        "--gravity",
+        type=number_arg("--gravity"),
+        default=9.81,
+        help="gravitational acceleration m/s^2 (9.81)",
     )
     group.add_argument(
-        "--payload", type=float, default=0.0, help="point payload at the tip, kg (planar arms)"
+        "--payload",
+        type=number_arg("--payload"),
+        default=0.0,
+        help="point payload at the tip, kg (planar arms)",
     )
 
 
@@ -191,6 +223,137 @@ def format_vector(arr, *, width: int = 9, sep: str = "  ") -> str:
     if a.ndim == 1:
         return "[" + sep.join(f"{v:{width}.4f}" for v in a) + "]"
     return "\n".join(format_vector(row, width=width, sep=sep) for row in a)
+
+
+class OutputDir:
+    """An output folder: checked before the work, made when the first file is written,
+    and removed again when the run fails.
+
+    Use as a context manager around the work and the writing, and call
+    :meth:`make` just before the first file is written::
+
+        out = OutputDir(args.out)          # checks only; creates nothing
+        with out:
+            result = compute()             # an error here leaves no folder behind
+            write_csv(out.make() / "x.csv", ...)
+
+    A path with ``..`` is resolved first, so ``a/../../x`` makes ``../x`` and no
+    stray ``a``.  On failure only the folders this run created are removed
+    (with what was written into them); a folder that existed is left as it was.
+
+    Parameters
+    ----------
+    path : path-like
+        The folder the user named.
+    option : str, default "--out"
+        The option that named it, for the messages.
+
+    Raises
+    ------
+    CLIError
+        When the folder exists as a file, or a parent is a file or not writable.
+    """
+
+    def __init__(self, path: str | os.PathLike, option: str = "--out") -> None:
+        given = Path(path)
+        real = Path(os.path.realpath(given))
+        #: Where to write: the given path, resolved when it has "..".
+        self.path = real if ".." in given.parts else given
+        if real.exists() and not real.is_dir():
+            raise CLIError(f"{option}: {given} exists and is not a folder")
+        existing = real
+        while not existing.exists():
+            existing = existing.parent
+        if not existing.is_dir():
+            raise CLIError(f"{option}: cannot make {given}: {existing} is not a folder")
+        if not os.access(existing, os.W_OK | os.X_OK):
+            raise CLIError(f"{option}: cannot make {given}: {existing} is not writable")
+        # The outermost folder this run would create: the one to remove on failure.
+        missing = real.relative_to(existing).parts
+        self._created = existing / missing[0] if missing else None
+
+    def make(self) -> Path:
+        """Make the folder (and its missing parents); returns :attr:`path`."""
+        self.path.mkdir(parents=True, exist_ok=True)
+        return self.path
+
+    def __enter__(self) -> OutputDir:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is not None and self._created is not None and self._created.exists():
+            shutil.rmtree(self._created, ignore_errors=True)
+
+
+@contextmanager
+def progress_bar(**kwargs) -> Iterator[Any]:
+    """A tqdm bar on stderr that leaves no line behind when the command fails.
+
+    A finished bar stays on screen as its own line; after an error it is
+    erased, so that the error stays the only line on stderr.
+    """
+    from tqdm import tqdm
+
+    bar = tqdm(file=sys.stderr, **kwargs)
+    try:
+        yield bar
+    except BaseException:
+        bar.leave = False
+        raise
+    finally:
+        bar.close()
+
+
+@contextmanager
+def held_log_records() -> Iterator[list]:
+    """Hold what libraries log while a command runs, as :func:`main` holds warnings.
+
+    Every handler of every logger that exists now (and Python's last-resort
+    stderr handler, when the root logger has none) is replaced by one that
+    keeps the records.  After success each record goes to the handlers that
+    would have emitted it; after a failure they are dropped, so that the
+    error stays the only line on stderr.  Loggers a library creates later
+    are not held (hold again after importing it, as ``sweep`` does for Dask).
+    Yields the list of held records; clearing it drops them.
+    """
+    held: list[tuple[logging.Logger, logging.LogRecord]] = []
+
+    class _Hold(logging.Handler):
+        def __init__(self, owner: logging.Logger) -> None:
+            super().__init__()
+            self.owner = owner
+
+        def emit(self, record: logging.LogRecord) -> None:
+            held.append((self.owner, record))
+
+    root = logging.getLogger()
+    loggers = [root] + [
+        lg
+        for lg in list(logging.Logger.manager.loggerDict.values())
+        if isinstance(lg, logging.Logger)
+    ]
+    saved = {lg: lg.handlers[:] for lg in loggers if lg.handlers}
+    last_resort = root not in saved
+    for lg in [*saved, *([root] if last_resort else [])]:
+        lg.handlers = [_Hold(lg)]
+    try:
+        yield held
+    finally:
+        for lg, handlers in saved.items():
+            lg.handlers = handlers
+        if last_resort:
+            root.handlers = []
+    caught_below_root = {id(r) for lg, r in held if lg is not root}
+    for lg, record in held:  # only reached on success
+        if lg is root and last_resort:
+            if id(record) in caught_below_root or logging.lastResort is None:
+                continue
+            handlers = [logging.lastResort]
+        else:
+            handlers = saved[lg]
+        for handler in handlers:
+            if record.levelno >= handler.level:
+                handler.handle(record)
 
 
 def dump_json(obj: Any, stream=None) -> None:

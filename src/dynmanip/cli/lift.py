@@ -7,9 +7,8 @@ import dataclasses
 import math
 import os
 import shlex
-from pathlib import Path
 
-from ._common import CLIError, option_names
+from ._common import CLIError, OutputDir, count_arg, number_arg, option_names
 
 
 def register(sub) -> None:
@@ -26,9 +25,13 @@ def register(sub) -> None:
             "success criterion, and OUT/learning_curve.csv."
         ),
     )
-    parser.add_argument("--payload", type=float, default=6.5, help="payload at the tip, kg (6.5)")
+    parser.add_argument(
+        "--payload", type=number_arg("--payload"), default=6.5, help="payload at the tip, kg (6.5)"
+    )
     parser.add_argument("--robot", default="chiacchio3", help="a named planar robot (chiacchio3)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the search (0)")
+    parser.add_argument(
+        "--seed", type=count_arg("--seed"), default=0, help="seed of the search (0)"
+    )
     parser.add_argument("--out", default=None, help="output folder (required unless --check)")
     parser.add_argument(
         "--check",
@@ -38,15 +41,16 @@ def register(sub) -> None:
     )
     parser.add_argument(
         "--budget",
-        type=int,
+        type=count_arg("--budget"),
         default=4000,
-        help="rollouts to spend on the search (4000; rounded up to whole generations)",
+        help="rollouts to spend on the search (4000; rounded up to whole generations; at most "
+        "1000000)",
     )
     parser.add_argument(
         "--workers",
-        type=int,
+        type=count_arg("--workers"),
         default=None,
-        help="processes for the rollouts (default: the number of cores)",
+        help="processes for the rollouts (default: the number of cores; at most 256)",
     )
     parser.add_argument("--method", choices=METHODS, default="cmaes", help="search method (cmaes)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -55,7 +59,8 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from .. import __version__
-    from ..lift import LiftTask, policy_search
+    from .._validation import MAX_WORKERS
+    from ..lift import LiftTask, check_search_size, policy_search
     from ..report import write_csv
     from ..robot import load_robot
 
@@ -63,17 +68,19 @@ def run(args: argparse.Namespace) -> int:
         raise CLIError(f"--payload must be a finite non-negative mass in kg, got {args.payload}")
     if args.budget < 1:
         raise CLIError(f"--budget must be a positive number of rollouts, got {args.budget}")
-    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    workers = args.workers if args.workers is not None else min(os.cpu_count() or 1, MAX_WORKERS)
     if workers < 1:
         raise CLIError(f"--workers must be at least 1, got {workers}")
+    check_search_size(args.budget, workers)  # before the output folder is made
+    if args.seed < 0:
+        raise CLIError(f"--seed must be a non-negative integer, got {args.seed}")
     robot = load_robot(args.robot, payload=args.payload)
     task = LiftTask(robot)
     if args.check is not None:
         return _check(args.check, task)
     if args.out is None:
         raise CLIError("--out DIR is required (or use --check POLICY)")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = OutputDir(args.out)  # checked now; made after the search, when there is a policy
     result = policy_search(
         task,
         budget=args.budget,
@@ -108,16 +115,17 @@ def run(args: argparse.Namespace) -> int:
         "time_upright_s": report.time_upright,
     }
     policy = dataclasses.replace(result.policy, metadata=meta)
-    path = policy.to_json(out / "policy.json")
-    gens = range(1, len(result.history) + 1)
-    write_csv(
-        out / "learning_curve.csv",
-        {
-            "generation": list(gens),
-            "payload_kg": result.stage_payloads,
-            "best_cost": result.history,
-        },
-    )
+    with out:  # a failure while writing removes the folder this run made
+        path = policy.to_json(out.make() / "policy.json")
+        gens = range(1, len(result.history) + 1)
+        write_csv(
+            out.path / "learning_curve.csv",
+            {
+                "generation": list(gens),
+                "payload_kg": result.stage_payloads,
+                "best_cost": result.history,
+            },
+        )
     verdict = "meets" if report.success else "does NOT meet"
     print(
         f"cost {result.cost:.4f} after {result.evaluations} rollouts in {result.wall_time:.0f} s; "

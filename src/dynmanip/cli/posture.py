@@ -9,8 +9,10 @@ import numpy as np
 from ._common import (
     CLIError,
     add_robot_arguments,
+    count_arg,
     dump_json,
     format_vector,
+    number_arg,
     option_names,
     robot_from_args,
     vector_arg,
@@ -44,18 +46,22 @@ def register(sub) -> None:
     )
     parser.add_argument(
         "--drive-joint",
-        type=int,
+        type=count_arg("--drive-joint"),
         default=1,
         help="joint (1-based) that drives the self-motion (default: 1)",
     )
     parser.add_argument(
-        "--speed", type=float, default=1.0, help="speed of the drive joint, rad/s (default: 1)"
+        "--speed",
+        type=number_arg("--speed"),
+        default=1.0,
+        help="speed of the drive joint, rad/s (default: 1)",
     )
     parser.add_argument(
         "--points",
-        type=int,
+        type=count_arg("--points"),
         default=800,
-        help="closed form: joint-1 samples per branch, ends excluded (default: 800)",
+        help="closed form: joint-1 samples per branch, ends excluded (default: 800, at most "
+        "100000)",
     )
     parser.add_argument(
         "--branch",
@@ -69,15 +75,15 @@ def register(sub) -> None:
     )
     parser.add_argument(
         "--step",
-        type=float,
+        type=number_arg("--step"),
         default=0.02,
         help="continuation: step along the self-motion in joint space, rad (default: 0.02)",
     )
     parser.add_argument(
         "--max-points",
-        type=int,
+        type=count_arg("--max-points"),
         default=5000,
-        help="continuation: largest number of points traced (default: 5000)",
+        help="continuation: largest number of points traced (default: 5000, at most 100000)",
     )
     parser.add_argument(
         "--range",
@@ -114,9 +120,18 @@ def _check_args(args: argparse.Namespace, robot) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._validation import check_direction, check_joint_vector, check_number
+    from .._validation import (
+        MAX_POINTS,
+        check_count,
+        check_direction,
+        check_joint_vector,
+        check_number,
+    )
     from ..redundancy import posture_search, self_motion, self_motion_velocity
 
+    why = "the search keeps every sampled polytope"
+    check_count("points", args.points, maximum=MAX_POINTS, why=why)
+    check_count("max_points", args.max_points, minimum=2, maximum=MAX_POINTS, why=why)
     robot = robot_from_args(args)
     q0 = check_joint_vector("q0", args.q, robot)
     direction = check_direction("direction", args.direction, robot.m)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ._common import OutputDir
+
 
 def register(sub) -> None:
     from ..studies import case_names
@@ -29,17 +31,16 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from ..studies import present_cases, reproduce
 
-    results = reproduce(args.cases or None, args.out)
+    out = OutputDir(args.out)  # an unusable --out is refused before any case runs
+    with out:  # a failed run removes the folders it made
+        results = reproduce(args.cases or None, out.path)
     for res in results:
         bad = [c for c in res.checks if not c.passed]
         print(
             f"{res.name}: {len(res.checks) - len(bad)}/{len(res.checks)} checks agree "
             f"with the paper -> {res.out_dir}"
         )
-    out = Path(args.out)
-    print(f"report: {out / 'report.md'} (covers {', '.join(present_cases(out))})")
+    print(f"report: {out.path / 'report.md'} (covers {', '.join(present_cases(out.path))})")
     return 0

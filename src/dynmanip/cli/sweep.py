@@ -3,10 +3,25 @@
 from __future__ import annotations
 
 import argparse
-import sys
+import contextlib
+import logging
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
-from ._common import CLIError, add_robot_arguments, option_names, robot_from_args, vector_arg
+from ._common import (
+    CLIError,
+    OutputDir,
+    add_robot_arguments,
+    count_arg,
+    held_log_records,
+    number_arg,
+    option_names,
+    progress_bar,
+    robot_from_args,
+    vector_arg,
+)
 
 
 def register(sub) -> None:
@@ -24,54 +39,166 @@ def register(sub) -> None:
     )
     add_robot_arguments(parser)
     mode = parser.add_mutually_exclusive_group(required=True)
-    mode.add_argument("--grid", type=int, default=None, metavar="K", help="points per joint")
-    mode.add_argument("--samples", type=int, default=None, metavar="N", help="uniform samples")
-    parser.add_argument("--seed", type=int, default=0, help="seed of samples/directions (0)")
-    parser.add_argument("--speed", type=float, default=1.0, help="joint speed |qd| rad/s (1.0)")
+    mode.add_argument(
+        "--grid",
+        type=count_arg("--grid"),
+        default=None,
+        metavar="K",
+        help="points per joint (K^n states, at most 1e10)",
+    )
+    mode.add_argument(
+        "--samples",
+        type=count_arg("--samples"),
+        default=None,
+        metavar="N",
+        help="uniform samples (at most 1e10)",
+    )
+    parser.add_argument(
+        "--seed", type=count_arg("--seed"), default=0, help="seed of samples/directions (0)"
+    )
+    parser.add_argument(
+        "--speed", type=number_arg("--speed"), default=1.0, help="joint speed |qd| rad/s (1.0)"
+    )
     parser.add_argument(
         "--direction",
         type=vector_arg("--direction"),
         default=None,
         help="joint-space direction of qd, n entries (default: random per state)",
     )
-    parser.add_argument("--bins", type=int, default=40, help="histogram bins (40)")
     parser.add_argument(
-        "--r-max", type=float, default=None, help="upper histogram edge m/s^2 (default: auto)"
+        "--bins", type=count_arg("--bins"), default=40, help="histogram bins (40; at most 10000)"
     )
-    parser.add_argument("--worst", type=int, default=10, help="worst states to list (10)")
-    parser.add_argument("--chunk-size", type=int, default=4096, help="states per chunk (4096)")
+    parser.add_argument(
+        "--r-max",
+        type=number_arg("--r-max"),
+        default=None,
+        help="upper histogram edge m/s^2 (default: auto)",
+    )
+    parser.add_argument(
+        "--worst",
+        type=count_arg("--worst"),
+        default=10,
+        help="worst states to list (10; at most 100000)",
+    )
+    parser.add_argument(
+        "--chunk-size",
+        type=count_arg("--chunk-size"),
+        default=4096,
+        help="states per chunk (4096; at most 100000)",
+    )
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, default=None, help="start a local Dask cluster")
+    where.add_argument(
+        "--workers",
+        type=count_arg("--workers"),
+        default=None,
+        help="start a local Dask cluster of N worker processes (at most 256)",
+    )
     where.add_argument("--scheduler", default=None, help="address of a Dask scheduler")
+    parser.add_argument(
+        "--timeout",
+        type=number_arg("--timeout"),
+        default=None,
+        metavar="SECONDS",
+        help="with --workers/--scheduler: seconds to wait for any answer from the cluster "
+        "(default: 30, at most 3600)",
+    )
     parser.add_argument("--out", required=True, type=Path, help="output directory")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(func=run, options=option_names(parser))
 
 
-def _dask_client(args):
+def _connect(address: str, timeout: float):
+    """A ``distributed.Client`` for ``address`` that gives up after ``timeout`` seconds.
+
+    ``Client(address, timeout=...)`` bounds the TCP connection but not the
+    handshake that follows it: a listener that accepts and never answers
+    hangs it forever.  Starting the client with ``callback_timeout`` bounds
+    the whole start.
+    """
+    from distributed import Client
+
+    class _BoundedClient(Client):
+        def start(self, **kwargs):
+            try:
+                super().start(callback_timeout=timeout, **kwargs)
+            except BaseException:
+                with contextlib.suppress(Exception):
+                    self.close(timeout=timeout)
+                raise
+
+    return _BoundedClient(address, timeout=timeout)
+
+
+def _import_dask():
+    """``dask`` and ``distributed.LocalCluster``; importing them also sets up their loggers."""
     try:
-        from distributed import Client, LocalCluster
+        import dask
+        from distributed import LocalCluster
     except ImportError:
         raise CLIError("--workers/--scheduler need Dask: pip install 'dynmanip[dask]'") from None
-    if args.scheduler is not None:
-        try:
-            return Client(args.scheduler, timeout="10s"), None
-        except OSError as exc:
-            raise CLIError(f"cannot reach the Dask scheduler {args.scheduler}: {exc}") from None
-    if args.workers < 1:
-        raise CLIError(f"--workers must be at least 1, got {args.workers}")
-    cluster = LocalCluster(
-        n_workers=args.workers, threads_per_worker=1, dashboard_address=":0", processes=True
-    )
-    return Client(cluster), cluster
+    return dask, LocalCluster
+
+
+@contextlib.contextmanager
+def _dask(args, timeout: float) -> Iterator[Any]:
+    """The Dask client the options ask for (scheduler or local cluster), closed afterwards.
+
+    Every connection Dask opens meanwhile times out after ``timeout``.
+    """
+    dask, LocalCluster = _import_dask()
+    seconds = f"{timeout:g}s"
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(dask.config.set({"distributed.comm.timeouts.connect": seconds}))
+        if args.scheduler is not None:
+            where = f"the Dask scheduler {args.scheduler}"
+            try:
+                client = _connect(args.scheduler, timeout)
+            except TimeoutError:
+                raise CLIError(f"no answer from {where} within {timeout:g} s (--timeout)") from None
+            except OSError as exc:
+                raise CLIError(f"cannot reach {where}: {_reason(exc)}") from None
+            except ValueError as exc:  # a malformed address
+                raise CLIError(f"--scheduler: {exc}") from None
+        else:
+            where = f"a local Dask cluster of {args.workers} worker(s)"
+            # The workers' scratch space (dask-scratch-space) goes to a folder removed after
+            # the cluster closes, not to the working or the temporary directory.
+            scratch = stack.enter_context(
+                tempfile.TemporaryDirectory(prefix="dynmanip-dask-", ignore_cleanup_errors=True)
+            )
+            stack.enter_context(dask.config.set({"temporary-directory": scratch}))  # scheduler
+            cluster = LocalCluster(
+                local_directory=scratch,
+                n_workers=args.workers,
+                threads_per_worker=1,
+                dashboard_address=":0",
+                processes=True,
+                silence_logs=logging.CRITICAL,  # the workers' logs would be lines on stderr
+            )
+            stack.callback(_close, cluster, timeout)
+            try:
+                client = _connect(cluster.scheduler_address, timeout)
+            except (OSError, TimeoutError) as exc:
+                raise CLIError(f"cannot start {where}: {_reason(exc)}") from None
+        stack.callback(_close, client, timeout)
+        yield client
+
+
+def _close(obj, timeout: float) -> None:
+    with contextlib.suppress(Exception):
+        obj.close(timeout=timeout)
+
+
+def _reason(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 120 else text[:120] + "..."
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
+    from .._validation import DEFAULT_TIMEOUT, MAX_WORKERS, check_count, check_timeout
     from ..plotting import radius_histogram_figure
     from ..report import save_figure, write_csv, write_json
-    from ..sweep import check_reductions, sweep, sweep_spec
+    from ..sweep import ClusterError, check_reductions, sweep, sweep_spec
 
     robot = robot_from_args(args)
     states = {
@@ -85,59 +212,70 @@ def run(args: argparse.Namespace) -> int:
     # Validate everything before any side effect (folder, progress bar, cluster).
     sweep_spec(robot, **states)
     check_reductions(args.bins, args.worst, args.r_max)
-    client = cluster = None
-    if args.workers is not None or args.scheduler is not None:
-        client, cluster = _dask_client(args)
-    try:
-        count = args.grid**robot.n if args.grid is not None else args.samples
-        bar = tqdm(
-            total=count if isinstance(count, int) and count > 0 else None,
-            unit="state",
-            delay=0.5,  # quick runs and early errors print no bar
-            disable=args.no_progress,
-            file=sys.stderr,
-        )
-        with bar:
-            result = sweep(
-                robot,
-                **states,
-                bins=args.bins,
-                r_max=args.r_max,
-                worst=args.worst,
-                client=client,
-                progress=bar.update,
+    if args.workers is not None:
+        if args.workers < 1:
+            raise CLIError(f"--workers must be at least 1, got {args.workers}")
+        check_count("workers", args.workers, maximum=MAX_WORKERS, why="processes on this machine")
+    on_dask = args.workers is not None or args.scheduler is not None
+    if args.timeout is not None and not on_dask:
+        raise CLIError("--timeout applies to --workers or --scheduler")
+    timeout = check_timeout("timeout", DEFAULT_TIMEOUT if args.timeout is None else args.timeout)
+    out = OutputDir(args.out)  # checked now, made only when there is something to write
+    count = args.grid**robot.n if args.grid is not None else args.samples
+    with out:
+        with contextlib.ExitStack() as stack:
+            client = None
+            if on_dask:
+                _import_dask()  # before holding its log records: the import makes its loggers
+                stack.enter_context(held_log_records())
+                client = stack.enter_context(_dask(args, timeout))
+            bar = stack.enter_context(
+                progress_bar(
+                    total=count,
+                    unit="state",
+                    delay=0.5,  # quick runs and early errors print no bar
+                    disable=args.no_progress,
+                )
             )
-    finally:
-        if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
+            try:
+                result = sweep(
+                    robot,
+                    **states,
+                    bins=args.bins,
+                    r_max=args.r_max,
+                    worst=args.worst,
+                    client=client,
+                    progress=bar.update,
+                    timeout=timeout if on_dask else None,
+                )
+            except ClusterError as exc:
+                raise CLIError(str(exc)) from None
 
-    st = result.stats
-    edges = st.edges
-    args.out.mkdir(parents=True, exist_ok=True)
-    write_csv(
-        args.out / "radius_histogram.csv",
-        {
-            "bin_low": edges[:-1],
-            "bin_high": edges[1:],
-            "count_moving": st.hist_moving,
-            "count_static": st.hist_static,
-        },
-    )
-    worst_cols = {
-        "state": st.worst_index,
-        "radius_moving": st.worst_moving,
-        "radius_static": st.worst_static,
-    }
-    for j in range(robot.n):
-        worst_cols[f"q{j + 1}"] = st.worst_q[:, j]
-    for j in range(robot.n):
-        worst_cols[f"qd{j + 1}"] = st.worst_qd[:, j]
-    write_csv(args.out / "worst_states.csv", worst_cols)
-    summary = result.to_dict()
-    write_json(args.out / "summary.json", summary)
-    save_figure(radius_histogram_figure(result), args.out / "radius_histogram")
+        st = result.stats
+        edges = st.edges
+        folder = out.make()  # only now: a failed sweep leaves no folder behind
+        write_csv(
+            folder / "radius_histogram.csv",
+            {
+                "bin_low": edges[:-1],
+                "bin_high": edges[1:],
+                "count_moving": st.hist_moving,
+                "count_static": st.hist_static,
+            },
+        )
+        worst_cols = {
+            "state": st.worst_index,
+            "radius_moving": st.worst_moving,
+            "radius_static": st.worst_static,
+        }
+        for j in range(robot.n):
+            worst_cols[f"q{j + 1}"] = st.worst_q[:, j]
+        for j in range(robot.n):
+            worst_cols[f"qd{j + 1}"] = st.worst_qd[:, j]
+        write_csv(folder / "worst_states.csv", worst_cols)
+        summary = result.to_dict()
+        write_json(folder / "summary.json", summary)
+        save_figure(radius_histogram_figure(result), folder / "radius_histogram")
     mode = f"grid {args.grid}^{robot.n}" if args.grid is not None else f"{args.samples} samples"
     print(f"robot: {robot.name}  states: {summary['states']} ({mode}, seed {args.seed})")
     print(f"joint speed |qd| = {args.speed:g} rad/s, direction: {summary['direction_mode']}")
@@ -150,5 +288,5 @@ def run(args: argparse.Namespace) -> int:
         f"mean r*: moving {result.mean_radius:.4f} m/s^2, at rest {result.mean_radius_static:.4f}"
         f" m/s^2; r* = 0 at {st.zero_moving} moving / {st.zero_static} resting states"
     )
-    print(f"wrote {args.out}/radius_histogram.png|svg|csv, worst_states.csv, summary.json")
+    print(f"wrote {out.path}/radius_histogram.png|svg|csv, worst_states.csv, summary.json")
     return 0

@@ -3,12 +3,19 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
-from ._common import CLIError, add_robot_arguments, option_names, robot_from_args, vector_arg
+from ._common import (
+    CLIError,
+    OutputDir,
+    add_robot_arguments,
+    option_names,
+    progress_bar,
+    robot_from_args,
+    vector_arg,
+)
 
 __all__ = ["register", "run"]
 
@@ -32,7 +39,7 @@ def register(sub) -> None:
         "--instants",
         type=vector_arg("--instants"),
         default=None,
-        help="times (s) at which to draw the polytope (default: start, middle, end)",
+        help="times (s) at which to draw the polytope (default: start, middle, end; at most 100)",
     )
     parser.add_argument(
         "--direction",
@@ -45,11 +52,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
-
-    from ..analysis import analyze
-    from ..plotting import capability_vs_time_figure, polytope_figure
-    from ..report import save_figure, write_csv, write_json
+    from .._validation import MAX_INSTANTS, check_count
     from ..states import States, analyze_along
 
     robot = robot_from_args(args)
@@ -58,20 +61,47 @@ def run(args: argparse.Namespace) -> int:
             f"trajectory draws 2-D or 3-D polytopes; the task space here has {robot.m} axis "
             "(use --axes with two or three of x, y, z)"
         )
+    if args.instants is not None:
+        check_count(
+            "instants", args.instants.size, maximum=MAX_INSTANTS, why="a figure and four files each"
+        )
+    out = OutputDir(args.out)  # checked now, made only when there is something to write
     states = States.read_csv(args.input, robot.n)
     instants = _instant_indices(states.t, args.instants)
     N = len(states)
-    with tqdm(total=N, unit="step", disable=args.no_progress or N < 2000, file=sys.stderr) as bar:
+    with progress_bar(total=N, unit="step", disable=args.no_progress or N < 2000) as bar:
         res = analyze_along(
             robot, states, direction=args.direction, chunk_size=1024, progress=bar.update
         )
+    with out:  # a failure while writing removes the folder this run made
+        summary, drawn, source = _write(out.make(), args, robot, states, res, instants)
+    print(f"robot: {robot.name}  steps: {N}  duration: {summary['duration']:g} s")
+    print(f"joint velocities: {source}")
+    print(
+        f"r*: min {summary['radius_min']:.4f} m/s^2 at t = {summary['radius_min_t']:g} s, "
+        f"max {summary['radius_max']:.4f}; r* = 0 at {summary['steps_with_zero_radius']} steps"
+    )
+    print(
+        f"max |x_vel| {summary['x_vel_norm_max']:.4f} m/s^2, "
+        f"max |x_grav| {summary['x_grav_norm_max']:.4f} m/s^2"
+    )
+    print(f"wrote {out.path}/results.csv, capability_vs_time.png|svg|csv, {', '.join(drawn)}")
+    return 0
+
+
+def _write(folder: Path, args, robot, states, res, instants) -> tuple[dict, list[str], str]:
+    """results.csv, the plots over time, the polytopes at the instants and summary.json."""
+    from ..analysis import analyze
+    from ..plotting import capability_vs_time_figure, polytope_figure
+    from ..report import save_figure, write_csv, write_json
+
+    N = len(states)
     names = list(robot.task_axes)
-    args.out.mkdir(parents=True, exist_ok=True)
-    write_csv(args.out / "results.csv", {"t": states.t, **res.columns(axis_names=names)})
+    write_csv(folder / "results.csv", {"t": states.t, **res.columns(axis_names=names)})
     differentiated = states.qd_source == "differentiated"
     how = "differentiated" if differentiated else "given"
     title = f"{res.robot}: capability along the trajectory (qd {how})"
-    stem = args.out / "capability_vs_time"
+    stem = folder / "capability_vs_time"
     write_csv(
         stem.with_suffix(".csv"),
         {
@@ -85,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
     drawn = []
     for i in instants:
         a = analyze(robot, states.q[i], states.qd[i])
-        stem = args.out / _stem_name(states, i, instants)
+        stem = folder / _stem_name(states, i, instants)
         V = a.polytope.vertices
         write_csv(stem.with_suffix(".csv"), {f"vertex_{c}": V[:, j] for j, c in enumerate(names)})
         write_json(
@@ -126,19 +156,8 @@ def run(args: argparse.Namespace) -> int:
         "x_grav_norm_max": float(np.linalg.norm(res.x_grav, axis=1).max()),
         "polytopes_at": [float(states.t[i]) for i in instants],
     }
-    write_json(args.out / "summary.json", summary)
-    print(f"robot: {robot.name}  steps: {N}  duration: {summary['duration']:g} s")
-    print(f"joint velocities: {source}")
-    print(
-        f"r*: min {summary['radius_min']:.4f} m/s^2 at t = {summary['radius_min_t']:g} s, "
-        f"max {summary['radius_max']:.4f}; r* = 0 at {summary['steps_with_zero_radius']} steps"
-    )
-    print(
-        f"max |x_vel| {summary['x_vel_norm_max']:.4f} m/s^2, "
-        f"max |x_grav| {summary['x_grav_norm_max']:.4f} m/s^2"
-    )
-    print(f"wrote {args.out}/results.csv, capability_vs_time.png|svg|csv, {', '.join(drawn)}")
-    return 0
+    write_json(folder / "summary.json", summary)
+    return summary, drawn, source
 
 
 def _instant_indices(t: np.ndarray, instants) -> list[int]:

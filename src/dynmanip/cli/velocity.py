@@ -9,9 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from ._common import (
+    OutputDir,
     add_robot_arguments,
     dump_json,
     format_vector,
+    number_arg,
     option_names,
     robot_from_args,
     vector_arg,
@@ -35,13 +37,13 @@ def register(sub) -> None:
     parser.add_argument("--q", required=True, type=vector_arg("--q"), help="joint positions")
     parser.add_argument(
         "--speed",
-        type=float,
+        type=number_arg("--speed"),
         default=1.0,
         help="joint speed bound v = |qd| for the robust radius and the bias set (1.0)",
     )
     parser.add_argument(
         "--fraction",
-        type=float,
+        type=number_arg("--fraction"),
         default=0.5,
         help="fraction of the stationary radius the safe speed keeps, in (0, 1] (0.5)",
     )
@@ -63,9 +65,13 @@ def run(args: argparse.Namespace) -> int:
     from ..velocity_map import velocity_analysis
 
     speed = check_number("speed", args.speed, minimum=0, unit="rad/s")  # before any output
+    out = OutputDir(args.out) if args.out else None  # checked now, made when written to
     robot = robot_from_args(args)
     va = velocity_analysis(robot, args.q, fraction=args.fraction, qd_scale=args.qd_limits)
-    files = write_figure(va, speed, Path(args.out)) if args.out else []
+    files = []
+    if out is not None:
+        with out:  # a failure while writing removes the folder this run made
+            files = write_figure(va, speed, out.path)
     if args.json:
         out = va.to_dict(args.speed)
         if files:
