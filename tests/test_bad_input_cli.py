@@ -22,7 +22,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import dynmanip as dm
+from dynmanip import redundancy
 from dynmanip.cli import main
+from dynmanip.robot import chiacchio3
 
 DATA = Path(__file__).parent / "data"
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -393,7 +396,10 @@ def test_warnings_are_dropped_on_failure_and_shown_on_success(monkeypatch, capsy
 _LOGS_THEN = """
 import logging, sys
 import dynmanip.analysis as analysis
+import dynmanip as dm
+from dynmanip import redundancy
 from dynmanip.cli import main
+from dynmanip.robot import chiacchio3
 
 real = analysis.analyze
 
@@ -588,3 +594,20 @@ def test_local_dask_workers_leave_no_scratch_space(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert os.listdir(work) == ["out"]
     assert os.listdir(scratch) == []  # no dask-scratch-space, here or in the working folder
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda arm: dm.analyze_batch(arm, [[0.0, 0.1, 0.2]], chunk_size=10**12), "chunk_size"),
+        (lambda arm: redundancy.self_motion(arm, [1.0, 2.0, 0.5], points=10**9), "points"),
+        (
+            lambda arm: redundancy.trace_self_motion(arm, [1.0, 2.0, 0.5], max_points=10**9),
+            "max_points",
+        ),
+    ],
+)
+def test_library_sizes_are_bounded_too(call, message):
+    # the CLI checks these through the library, so a script gets the same bound
+    with pytest.raises(ValueError, match=f"{message} must be at most"):
+        call(chiacchio3())

@@ -99,8 +99,13 @@ class States:
         return cls(t=t, q=q, qd=np.gradient(q, t, axis=0), qd_source="differentiated")
 
     @classmethod
-    def read_csv(cls, path: str | Path, n: int) -> States:
+    def read_csv(cls, path: str | Path, n: int, *, other_columns: str = "refuse") -> States:
         """Read ``t, q1..qn[, qd1..qdn]`` from a CSV file with a header row.
+
+        ``other_columns="refuse"`` (the default) makes any other column an
+        error, so that a misspelt one does not pass unnoticed; ``"ignore"``
+        reads the states out of a wider table (case C's ``trajectory.csv``,
+        which also holds torques and energies).
 
         Columns may come in any order; every cell must be a finite number of
         the package's one number grammar (:func:`~dynmanip._validation.parse_number`:
@@ -128,7 +133,11 @@ class States:
                         f"{name}: empty file; expected a header row {_expected(n)}"
                     )
                 header = [cell.strip() for cell in header]
-                wanted, columns = _columns(header, n, name)
+                if other_columns not in ("refuse", "ignore"):
+                    raise ValueError(
+                        f"other_columns must be 'refuse' or 'ignore', got {other_columns!r}"
+                    )
+                wanted, columns = _columns(header, n, name, other_columns == "ignore")
                 arr = _data(rows, header, wanted, columns, name)
         except OSError as exc:
             raise StatesFileError(f"cannot read {path}: {exc.strerror or exc}") from None
@@ -205,7 +214,9 @@ def _rows(reader, name: str):
         yield row
 
 
-def _columns(header: list[str], n: int, name: str) -> tuple[list[str], list[int]]:
+def _columns(
+    header: list[str], n: int, name: str, ignore_others: bool = False
+) -> tuple[list[str], list[int]]:
     """The columns to read (t, q, and qd when present) and their positions; linear in the
     number of columns."""
     counts = Counter(header)
@@ -218,7 +229,7 @@ def _columns(header: list[str], n: int, name: str) -> tuple[list[str], list[int]
     wanted = ["t", *q_cols, *(qd_cols if has_qd else [])]
     known = set(wanted)
     missing = [c for c in wanted if c not in counts]
-    extra = [c for c in header if c not in known]
+    extra = [] if ignore_others else [c for c in header if c not in known]
     if missing or extra:
         parts = [f"missing {_listed(missing)}"] if missing else []
         parts += [f"unexpected {_listed(extra)}"] if extra else []

@@ -15,10 +15,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._records import build, summary_repr
 from .._validation import (
+    MAX_CHUNK_SIZE,
     StateError,
+    check_count,
     check_direction,
     check_joint_vector,
-    check_positive_int,
     check_states,
     check_torque_limits,
     check_vector,
@@ -238,7 +239,9 @@ def iter_analyze_batch(
     result : BatchAnalysis
     """
     Q, QD = check_states(robot.n, Q, QD)
-    chunk_size = check_positive_int("chunk_size", chunk_size)
+    chunk_size = check_count(
+        "chunk_size", chunk_size, maximum=MAX_CHUNK_SIZE, why="larger chunks are no faster"
+    )
     d = None if direction is None else check_direction("direction", direction, robot.m)
     lo, hi = torque_limits(robot)
     for start in range(0, Q.shape[0], chunk_size):

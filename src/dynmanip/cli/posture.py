@@ -120,18 +120,9 @@ def _check_args(args: argparse.Namespace, robot) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    from .._validation import (
-        MAX_POINTS,
-        check_count,
-        check_direction,
-        check_joint_vector,
-        check_number,
-    )
+    from .._validation import check_direction, check_joint_vector, check_number
     from ..redundancy import posture_search, self_motion, self_motion_velocity
 
-    why = "the search keeps every sampled polytope"
-    check_count("points", args.points, maximum=MAX_POINTS, why=why)
-    check_count("max_points", args.max_points, minimum=2, maximum=MAX_POINTS, why=why)
     robot = robot_from_args(args)
     q0 = check_joint_vector("q0", args.q, robot)
     direction = check_direction("direction", args.direction, robot.m)

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._linalg import RANK_RTOL
-from .._validation import check_vector
+from .._validation import MAX_POINTS, check_count, check_vector
 from ..robot import wrap_angle
 from ._null_space import DRIVE_TOL, check_index, null_space
 
@@ -258,8 +258,9 @@ def trace_self_motion(
         raise ValueError(f"step must be a positive number (rad), got {step!r}")
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be a positive number (m), got {tol!r}")
-    if isinstance(max_points, bool) or int(max_points) != max_points or max_points < 2:
-        raise ValueError(f"max_points must be an integer >= 2, got {max_points!r}")
+    max_points = check_count(
+        "max_points", max_points, minimum=2, maximum=MAX_POINTS, why="each point is kept"
+    )
     per = np.ones(n, dtype=bool) if periodic is None else np.asarray(periodic, dtype=bool)
     if per.shape != (n,):
         raise ValueError(f"periodic must have {n} entries, got shape {per.shape}")

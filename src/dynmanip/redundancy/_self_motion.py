@@ -4,13 +4,16 @@ from __future__ import annotations
 
 from numpy.typing import ArrayLike
 
-from .._validation import check_joint_vector, check_positive_int
+from .._validation import MAX_POINTS, check_count, check_joint_vector
 from ..robot import PlanarChain
 from ._continuation import SelfMotionCurve, trace_self_motion
 from ._null_space import check_index
 from ._planar3 import planar3_self_motion
 
 __all__ = ["self_motion"]
+
+
+_WHY = "the search keeps every sampled polytope"
 
 
 def self_motion(
@@ -60,8 +63,10 @@ def self_motion(
     """
     q0 = check_joint_vector("q0", q0, robot)
     drive = check_index("drive", drive, robot.n)
+    # both sizes, whichever method runs: a script's bad option is not hidden by the arm it used
+    points = check_count("points", points, maximum=MAX_POINTS, why=_WHY)
+    check_count("max_points", max_points, minimum=2, maximum=MAX_POINTS, why=_WHY)
     if isinstance(robot, PlanarChain) and robot.n == 3:
-        points = check_positive_int("points", points)
         return planar3_self_motion(robot.lengths, q0).sampled(points, branch)
     if robot.n - robot.m != 1:
         raise ValueError(
