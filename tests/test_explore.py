@@ -252,7 +252,7 @@ def test_trajectory_samples_and_case_c_table(tmp_path):
         Explorer(dm.chiacchio3(), trajectory=dm.states.States.from_arrays(np.zeros((2, 2))))
     bad = tmp_path / "bad.csv"
     bad.write_text("t,q1,q2,q3,phase\n0,0,0,0,1\n1,0,x,0,1\n")
-    with pytest.raises(ValueError, match="line 3 (data row 2), column q2"):
+    with pytest.raises(ValueError, match=r"line 3 \(data row 2\), column q2"):
         read_trajectory(bad, 3)
 
 
