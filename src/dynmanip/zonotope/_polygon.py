@@ -81,9 +81,11 @@ def zonogon(
     norms : (N, k) ndarray
         Their lengths.
     tol : (N,) ndarray
-        Absolute tolerance per state: a generator with ``|y| <= tol`` counts
-        as horizontal and is oriented along +x; one no longer than ``tol``
-        counts as zero.
+        Absolute tolerance per state: a generator no longer than ``tol``
+        counts as zero.  (A generator within ``ANGLE_TOL`` of the x axis,
+        ``|y| <= ANGLE_TOL |h|``, counts as horizontal and is oriented along
+        +x: so every oriented angle lies in ``[-ANGLE_TOL, pi - ANGLE_TOL)``,
+        less than a half-turn, whatever the lengths of the generators.)
 
     Returns
     -------
@@ -93,8 +95,11 @@ def zonogon(
     rows, successor = _tables(N, k)
     t = tol[:, None]
     y = H[:, 1]
-    # Into the upper half-plane; a generator with |y| <= tol counts as horizontal: along +x.
-    flip = np.where(abs(y) <= t, H[:, 0], y) < 0
+    # Into the upper half-plane; one within ANGLE_TOL of horizontal is oriented along +x.  (The
+    # test is on the angle, not on |y| alone: a short generator with |y| below an absolute
+    # tolerance can be far from horizontal, and flipping it by its x would leave the angles
+    # spanning more than a half-turn -- a walk that is not convex.)
+    flip = np.where(abs(y) <= ANGLE_TOL * norms, H[:, 0], y) < 0
     Hf = np.where(flip[:, None], -H, H)
     order = np.arctan2(Hf[:, 1], Hf[:, 0]).argsort(axis=1)
     edges = Hf[rows, :, order].swapaxes(1, 2)  # (N, 2, k), sorted by angle
