@@ -234,6 +234,12 @@ def zonotope_batch(
         out.put(rows[fast], built, fast)
         for i in rows[~fast]:
             H = reduce_generators(G[i], tol[i])
+            # Merging can leave fewer than m generators, or a rank below m: then it is flat.
+            Uh, rank_h = _basis_and_rank(H)
+            if rank_h < m:
+                rank[i] = rank_h
+                out.put_flat(i, H, Uh, rank_h, vertices)
+                continue
             out.put([i], _full_rank(H[None], column_norms(H)[None], tol[i : i + 1], vertices))
     for i in np.flatnonzero(~full):
         out.put_flat(i, G[i], U[i], int(rank[i]), vertices)
@@ -272,6 +278,15 @@ def _assemble(G, center, scale, rank, normals, offsets, count, built, vertices, 
         edges=built.edges,
         proj=built.proj,
     )
+
+
+def _basis_and_rank(H: NDArray[np.float64]) -> tuple[NDArray[np.float64], int]:
+    """Left singular vectors (m, m) and numerical rank of one generator matrix ``H (m, p)``."""
+    m, p = H.shape
+    if p == 0:
+        return np.eye(m), 0
+    U, s = _linalg.svd(H[None])[:2]
+    return U[0], int(_linalg.numerical_rank(s)[0])
 
 
 def _spread(N: int, rows, values):

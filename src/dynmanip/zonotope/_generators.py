@@ -25,6 +25,8 @@ __all__ = [
     "column_norms",
     "pairs",
     "canonical_signs",
+    "merge_parallel",
+    "pairwise_sines",
     "reduce_generators",
 ]
 
@@ -69,43 +71,100 @@ def _lead_weights(m: int) -> NDArray[np.float64]:
     return weights
 
 
-def _sines(a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
-    """|a x b| for unit vectors along axis -2 (m = 2 or 3)."""
-    if a.shape[-2] == 2:
-        return np.abs(a[..., 0, :] * b[..., 1, :] - a[..., 1, :] * b[..., 0, :])
-    c0 = a[..., 1, :] * b[..., 2, :] - a[..., 2, :] * b[..., 1, :]
-    c1 = a[..., 2, :] * b[..., 0, :] - a[..., 0, :] * b[..., 2, :]
-    c2 = a[..., 0, :] * b[..., 1, :] - a[..., 1, :] * b[..., 0, :]
+def pairwise_sines(units: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``|u_i x u_j|`` of the unit generators ``units (m, k)`` (m = 2 or 3), shape (k, k).
+
+    The arithmetic of the cross product is that of the facet constructions
+    (``a_y b_z - a_z b_y``, ... with ``a = u_i``, ``b = u_j``), so a pair found
+    parallel here is the pair they would flag.
+    """
+    a, b = units[:, :, None], units[:, None, :]
+    if units.shape[0] == 2:
+        return np.abs(a[0] * b[1] - a[1] * b[0])
+    c0 = a[1] * b[2] - a[2] * b[1]
+    c1 = a[2] * b[0] - a[0] * b[2]
+    c2 = a[0] * b[1] - a[1] * b[0]
     return np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+
+
+def merge_parallel(
+    G: NDArray[np.float64], tol: float
+) -> tuple[NDArray[np.float64], NDArray[np.intp], NDArray[np.float64]]:
+    """Drop the zero generators of ``G (m, k)`` and sum the parallel ones, with the grouping.
+
+    Generators are grouped greedily in column order: each joins the first
+    group whose first member it is parallel to (``|u x v| < ANGLE_TOL``), with
+    the sign that points it the same way.  The sums are grouped again until
+    no two of them are parallel -- a sum's direction lies between its
+    members', so one pass can leave two sums parallel -- which makes the
+    result *reduced*: no zero column and no two parallel ones, by the same
+    test the facet constructions use.  The zonotope does not grow: the sum
+    of two segments contains the segment of their sum, and the support
+    function drops by at most ``2 |g| sin(angle)`` per merged generator ``g``
+    (so by less than about ``4 ANGLE_TOL`` times the summed lengths of the
+    merged generators).
+
+    Parameters
+    ----------
+    G : (m, k) ndarray
+        Generators, m = 2 or 3 (any k >= 0).
+    tol : float
+        Absolute tolerance: a generator no longer than this counts as zero.
+
+    Returns
+    -------
+    H : (m, p) ndarray
+        The reduced generators, canonically oriented (first clearly non-zero
+        component positive), in order of first appearance.
+    group : (k,) int ndarray
+        Column of ``H`` that each generator went into, -1 for a dropped one.
+    orient : (k,) ndarray
+        +-1 (0 for a dropped one): ``H[:, g] = sum over group[l] == g of
+        orient[l] G[:, l]``.
+    """
+    m, k = G.shape
+    norms = column_norms(G)
+    group = np.full(k, -1, dtype=np.intp)
+    orient = np.zeros(k)
+    keep = np.flatnonzero(norms > tol)
+    group[keep] = np.arange(keep.size)
+    orient[keep] = 1.0
+    H = G[:, keep]
+    while H.shape[1] > 1:
+        units = H / column_norms(H)
+        parallel = pairwise_sines(units) < ANGLE_TOL
+        if not np.logical_or.reduce(np.triu(parallel, 1), axis=None):
+            break
+        p = H.shape[1]
+        head = np.arange(p)
+        heads = np.zeros(p, dtype=bool)
+        for j in range(p):
+            earlier = np.flatnonzero(parallel[:j, j] & heads[:j])
+            if earlier.size:
+                head[j] = earlier[0]
+            else:
+                heads[j] = True
+        sign = np.copysign(1.0, np.add.reduce(units * units[:, head], axis=0))
+        new_index = np.cumsum(heads) - 1  # heads in order of first appearance
+        target = new_index[head]
+        merged = np.zeros((m, int(heads.sum())))
+        np.add.at(merged.T, target, (H * sign).T)
+        live = group >= 0
+        orient[live] *= sign[group[live]]
+        group[live] = target[group[live]]
+        H = merged
+    if H.shape[1]:
+        flip = canonical_signs(H / column_norms(H))[0]
+        H = H * flip
+        live = group >= 0
+        orient[live] *= flip[group[live]]
+    return H, group, orient
 
 
 def reduce_generators(G: NDArray[np.float64], tol: float) -> NDArray[np.float64]:
     """Drop the zero generators of ``G (m, k)`` and sum the parallel ones: ``(m, p)``.
 
-    Generators are grouped greedily in column order: each joins the first
-    group whose first member it is parallel to, with the sign that points it
-    the same way.  Each group's sum keeps its first member's canonical
-    orientation (first clearly non-zero component positive), so the result
-    is canonically oriented and in order of first appearance.
+    The reduced generators of :func:`merge_parallel`: no zero column and no
+    two parallel ones, canonically oriented, in order of first appearance.
     """
-    norms = column_norms(G)
-    keep = norms > tol
-    G, norms = G[:, keep], norms[keep]
-    k = G.shape[1]
-    if k == 0:
-        return G.copy()
-    units = G / norms
-    signs = canonical_signs(units)[0]
-    G, units = G * signs, units * signs
-    sums: list[NDArray[np.float64]] = []
-    heads: list[NDArray[np.float64]] = []
-    for j in range(k):
-        u = units[:, j]
-        for g, head in enumerate(heads):
-            if _sines(head[:, None], u[:, None])[0] < ANGLE_TOL:
-                sums[g] = sums[g] + np.copysign(1.0, head @ u) * G[:, j]
-                break
-        else:
-            sums.append(G[:, j].copy())
-            heads.append(u)
-    return np.array(sums).T
+    return merge_parallel(G, tol)[0]
