@@ -8,9 +8,24 @@ cases: zero generators are dropped and parallel ones merged
 (:mod:`._generators`), and when the generators span fewer than ``m``
 dimensions (a rank-deficient J M^-1 L, e.g. at a singularity) the zonotope is
 *flat*: it is built in its affine hull and the directions normal to that hull
-appear as pairs of facets ``w . x <= w . c`` and ``-w . x <= -w . c`` -- an
-equality written as two inequalities -- so that ``normals @ x <= offsets``
-still describes the set exactly.
+appear as pairs of facets ``w . x <= w . c + t`` and ``-w . x <= -w . c + t`` --
+an equality written as two inequalities -- so that ``normals @ x <= offsets``
+still describes the set.  ``t = sum_l |w . g_l|`` is the support value: 0 for
+exactly flat generators, at most ``sqrt(k) RANK_RTOL`` times the largest
+singular value when the rank tolerance flattened a thin zonotope, so that
+every point of the zonotope satisfies every facet.  The vertices of a flat
+zonotope are those of its projection onto the affine hull.
+
+What "exact" means here: with the generators merged as :mod:`._generators`
+describes (parallel within ``ANGLE_TOL``) and the rank decided by
+``RANK_RTOL``, the facets are the zonotope's own (every facet's offset is the
+support function in its normal, so the facets contain the zonotope; no facet
+of it is missing beyond a plane grouped with another within ``ANGLE_TOL``),
+and every vertex is a corner ``c + G s`` of the box image.  The support
+function of the vertices equals ``d . c + sum_l |d . g_l|`` within about
+``ANGLE_TOL`` times ``sum_l |g_l|`` in every direction d; the tests check
+this against all 2^k corners for near-parallel (1e-15 to 1e-6 rad),
+duplicated, opposite, zero, coplanar and collinear generators.
 """
 
 from __future__ import annotations
@@ -27,7 +42,7 @@ from .._records import build
 from .._validation import check_matrix, check_vector
 from ._generators import canonical_signs, column_norms, reduce_generators
 from ._polygon import zonogon, zonogon_vertices
-from ._zonohedron import zonohedron, zonohedron_polygons
+from ._zonohedron import BLOCK, zonohedron, zonohedron_polygons
 from ._zonotope import Zonotope, cache_vertices, max_facet_count, membership_tolerance
 
 __all__ = ["ZonotopeBatch", "zonotope", "zonotope_batch"]
@@ -64,8 +79,6 @@ class ZonotopeBatch:
         The generators in the order of the facet construction: for m = 2
         oriented into the upper half-plane and sorted by angle (the boundary
         walk), for m = 3 canonically oriented; valid on ``generic`` rows.
-    proj : (N, P, k) ndarray or None
-        For m = 3: ``n_p . h_l`` per generator-pair plane, on ``generic`` rows.
     """
 
     center: NDArray[np.float64]
@@ -79,7 +92,6 @@ class ZonotopeBatch:
     vertices: list | None = None
     faces: list | None = None
     edges: NDArray[np.float64] | None = None
-    proj: NDArray[np.float64] | None = None
 
     def __len__(self) -> int:
         return int(self.center.shape[0])
@@ -88,6 +100,18 @@ class ZonotopeBatch:
     def dim(self) -> int:
         """Ambient dimension m."""
         return int(self.center.shape[1])
+
+    @property
+    def proj(self) -> NDArray[np.float64] | None:
+        """For m = 3: ``n_p . h_l`` per generator-pair plane, shape (N, P, k), on ``generic`` rows.
+
+        Computed on each access from ``normals`` and ``edges`` (it is not
+        stored: it has k^3 / 2 values per zonotope); None for m < 3.
+        """
+        if self.dim != 3 or self.edges is None:
+            return None
+        k = self.edges.shape[2]
+        return self.normals[:, 0 : k * (k - 1) : 2] @ self.edges
 
     @classmethod
     def concatenate(cls, parts: list[ZonotopeBatch]) -> ZonotopeBatch:
@@ -229,27 +253,29 @@ def zonotope_batch(
         built = (
             built if built is not None else _full_rank(G[rows], norms[rows], tol[rows], vertices)
         )
-        fast = ~built.reducible
+        fast = ~built.reducible & ~built.flat
         generic[rows] = built.generic
         out.put(rows[fast], built, fast)
         for i in rows[~fast]:
             H = reduce_generators(G[i], tol[i])
-            # Merging can leave fewer than m generators, or a rank below m: then it is flat.
+            if H.shape[1] >= m:
+                one = _full_rank(H[None], column_norms(H)[None], tol[i : i + 1], vertices, True)
+                if not one.flat[0]:
+                    out.put([i], one)
+                    continue
+            # Fewer than m generators after merging, or all of them in one plane within
+            # ANGLE_TOL (full rank by the SVD, but only just): a flat zonotope.
             Uh, rank_h = _basis_and_rank(H)
-            if rank_h < m:
-                rank[i] = rank_h
-                out.put_flat(i, H, Uh, rank_h, vertices)
-                continue
-            out.put([i], _full_rank(H[None], column_norms(H)[None], tol[i : i + 1], vertices))
+            rank[i] = min(rank_h, m - 1)
+            out.put_flat(i, H, Uh, int(rank[i]), vertices)
+        for i in rows[~fast]:
+            out.support(i, G[i])
     for i in np.flatnonzero(~full):
         out.put_flat(i, G[i], U[i], int(rank[i]), vertices)
+        out.support(i, G[i])
     # The closed-form data of the full-rank rows (NaN elsewhere; used where ``generic``).
     edges = _spread(N, rows, built.edges if rows.size else np.zeros((0, m, k)))
-    proj = None
-    if m == 3:
-        P = k * (k - 1) // 2
-        proj = _spread(N, rows, built.proj if rows.size else np.zeros((0, P, k)))
-    closed = _Built(None, None, generic, None, edges, proj)
+    closed = _Built(None, None, generic, None, edges)
     return _assemble(
         G, center, scale, rank, out.normals, out.offsets, out.count, closed, vertices, out
     )
@@ -276,7 +302,6 @@ def _assemble(G, center, scale, rank, normals, offsets, count, built, vertices, 
         vertices=verts,
         faces=faces,
         edges=built.edges,
-        proj=built.proj,
     )
 
 
@@ -304,36 +329,39 @@ class _Built(NamedTuple):
     generic: NDArray[np.bool_]
     reducible: NDArray[np.bool_]
     edges: NDArray[np.float64]
-    proj: NDArray[np.float64] | None = None
     vertices: list | None = None
     faces: list | None = None
+    flat: NDArray[np.bool_] | None = None
+    """In 3-D, rows whose generators all lie in one plane within ``ANGLE_TOL``."""
 
 
-def _full_rank(H, norms, tol, vertices: bool) -> _Built:
+def _full_rank(H, norms, tol, vertices: bool, reduced: bool = False) -> _Built:
     """Facets (and vertices) of full-rank zonotopes; rows with zero or parallel generators
-    are flagged ``reducible`` (and get no vertices)."""
+    are flagged ``reducible`` (and get no vertices) unless ``reduced`` says there are none,
+    and rows with all generators in one plane are flagged ``flat`` (no vertices either)."""
     N, m, k = H.shape
+    no = np.zeros(N, dtype=bool)
     if m == 1:  # a sum of absolute values: zero and parallel generators need no care
         h = np.add.reduce(abs(H[:, 0, :]), axis=1)
         normals = np.empty((N, 2, 1))
         normals[:, 0], normals[:, 1] = -1.0, 1.0
         verts = [np.array([[-v], [v]]) for v in h] if vertices else None
         ok = np.ones(N, dtype=bool)
-        return _Built(normals, np.stack([h, h], axis=1), ok, ~ok, H, vertices=verts)
+        return _Built(normals, np.stack([h, h], axis=1), ok, ~ok, H, vertices=verts, flat=no)
     if m == 2:
         z = zonogon(H, norms, tol)
-        ok = ~z.reducible
+        ok = np.ones(N, dtype=bool) if reduced else ~z.reducible
         verts = list(zonogon_vertices(z)) if vertices else None
-        return _Built(z.normals, z.offsets, ok, z.reducible, z.edges, vertices=verts)
+        return _Built(z.normals, z.offsets, ok, ~ok, z.edges, vertices=verts, flat=no)
     units = H / (norms + (norms == 0.0))[:, None, :]  # zero generators: reducible
     sign = canonical_signs(units)
-    z = zonohedron(H * sign, units * sign, norms, tol)
+    z = zonohedron(H * sign, units * sign, norms, tol, reduced=reduced)
     verts = faces = None
     if vertices:
         verts, faces = [None] * N, [[] for _ in range(N)]
-        for i in np.flatnonzero(~z.reducible):
+        for i in np.flatnonzero(~z.reducible & ~z.flat):
             verts[i], faces[i] = zonohedron_polygons(z, i, float(tol[i]))
-    return _Built(z.normals, z.offsets, z.generic, z.reducible, z.generators, z.proj, verts, faces)
+    return _Built(z.normals, z.offsets, z.generic, z.reducible, z.generators, verts, faces, z.flat)
 
 
 class _Packed:
@@ -368,6 +396,20 @@ class _Packed:
                 self.vertices[row] = built.vertices[r]
                 if built.faces is not None:
                     self.faces[row] = built.faces[r]
+
+    def support(self, i: int, G: NDArray[np.float64]) -> None:
+        """Offsets of row ``i``: the support function of the generators ``G (m, k)`` as given.
+
+        For the rows built from merged or dropped generators, or flattened:
+        each facet then supports the zonotope itself, and the pairs of a flat
+        one get its half-thickness (0 for exactly flat generators).
+        """
+        f, k = int(self.count[i]), G.shape[1]
+        step = max(1, BLOCK // max(k, 1))
+        for start in range(0, f, step):
+            stop = min(f, start + step)
+            proj = self.normals[i, start:stop] @ G
+            self.offsets[i, start:stop] = np.add.reduce(abs(proj), axis=1)
 
     def put_flat(self, i: int, G, U, rank: int, vertices: bool) -> None:
         """A flat zonotope: built in its affine hull, plus equality pairs for the rest."""

@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 from ._batch import ZonotopeBatch
 from ._generators import pairs
+from ._zonohedron import blocks
 
 __all__ = ["distance_batch"]
 
@@ -40,8 +41,7 @@ def distance_batch(
     closed = z.generic[rows]
     if closed.any():
         r = rows[closed]
-        proj = None if z.proj is None else z.proj[r]
-        out[closed] = _closed_form(z.dim, z.edges[r], proj, center[closed])
+        out[closed] = _closed_form(z.dim, z.edges[r], z.normals[r], center[closed])
     for j in np.flatnonzero(~closed):
         out[j] = _bvls(z.generators[rows[j]], center[j])
     return out
@@ -57,8 +57,12 @@ def _bvls(G: NDArray[np.float64], c: NDArray[np.float64]) -> float:
     return float(np.linalg.norm(G @ res.x + c))
 
 
-def _closed_form(m: int, H, proj, c) -> NDArray[np.float64]:
-    """Distance from the origin to generic zonotopes ``c + H s`` from outside."""
+def _closed_form(m: int, H, normals, c) -> NDArray[np.float64]:
+    """Distance from the origin to generic zonotopes ``c + H s`` from outside.
+
+    ``H (R, m, k)`` the generators of the facet construction (``edges``),
+    ``normals (R, F, m)`` the facets of the rows (pair order in 3-D).
+    """
     if m == 1:  # the segment [c - h, c + h]
         return np.abs(c[:, 0]) - np.abs(H[:, 0, :]).sum(axis=1)
     if m == 2:  # the edge segments of the counter-clockwise walk
@@ -69,15 +73,29 @@ def _closed_form(m: int, H, proj, c) -> NDArray[np.float64]:
         t = np.clip(-np.sum(verts * edges, axis=1) / ee, 0.0, 1.0)
         near = verts + t[:, None, :] * edges
         return np.sqrt(np.sum(near * near, axis=1)).min(axis=1)
-    # 3-D: facet p (pair i < j) with sign +-1 is c +- sum_{l != i,j} sign(n.h_l) h_l
+    R, _, k = H.shape
+    P = k * (k - 1) // 2
+    out = np.empty(R)
+    # Blocks of rows whose (rows, 2 P, 3) work arrays stay within about BLOCK elements.
+    for rows, _ in blocks(R, P, 16):
+        out[rows] = _closed_form_3d(H[rows], normals[rows, 0 : 2 * P : 2], c[rows])
+    return out
+
+
+def _closed_form_3d(H, plus, c) -> NDArray[np.float64]:
+    """:func:`_closed_form` in 3-D, ``plus (R, P, 3)`` the ``+n`` normal of each pair."""
+    # Facet p (pair i < j) with sign +-1 is c +- sum_{l != i,j} sign(n.h_l) h_l
     # + alpha h_i + beta h_j, |alpha|, |beta| <= 1.
-    k = H.shape[2]
+    R, _, k = H.shape
     ii, jj = pairs(k)
     P = ii.size
-    S = np.sign(proj)
-    S[:, np.arange(P), ii] = 0.0
-    S[:, np.arange(P), jj] = 0.0
-    shift = S @ np.swapaxes(H, 1, 2)  # (R, P, 3)
+    shift = np.empty((R, P, 3))
+    for rows, cols in blocks(R, P, k):  # the signs have one value per (row, pair, generator)
+        S = np.sign(plus[rows, cols] @ H[rows])
+        own = np.arange(cols.stop - cols.start)
+        S[:, own, ii[cols]] = 0.0
+        S[:, own, jj[cols]] = 0.0
+        shift[rows, cols] = S @ np.swapaxes(H[rows], 1, 2)  # (r, p, 3)
     fc = np.concatenate([c[:, None, :] + shift, c[:, None, :] - shift], axis=1)  # (R, 2P, 3)
     a = np.swapaxes(H[:, :, ii], 1, 2)
     b = np.swapaxes(H[:, :, jj], 1, 2)
