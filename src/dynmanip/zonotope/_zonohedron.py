@@ -2,8 +2,8 @@
 
 Every pair of reduced generators (none zero, no two parallel) spans a plane
 with unit normal ``n = u_i x u_j``; each plane contributes the two facets
-``+-n`` with offset ``sum_{l != i, j} |n . h_l|``, the support function in
-direction n (up to the round-off of the pair's own, zero, terms).  In
+``+-n`` with offset ``sum_l |n . h_l|``, the support function in direction
+n (the pair's own terms are zero up to round-off).  In
 generic position no third generator lies in a plane, the k generators give
 ``k (k - 1)`` facets in pair order, and each facet is the parallelogram
 ``sum_{l off} sign(n . h_l) h_l +- h_i +- h_j``.
@@ -144,17 +144,16 @@ def _cross_index(k: int) -> NDArray[np.intp]:
 
 @functools.lru_cache(maxsize=32)
 def _own_tables(k: int, start: int, stop: int):
-    """Read-only ``own`` (p, k) bool (each pair's own two generators), ``others = ~own`` and
-    ``own_inf`` (inf on the own ones, 0 elsewhere) for the pairs ``start:stop``."""
+    """Read-only ``own`` (p, k) bool (each pair's own two generators) and ``own_inf`` (inf
+    on the own ones, 0 elsewhere) for the pairs ``start:stop``."""
     ii, jj = pairs(k)
     rows = np.arange(stop - start)
     own = np.zeros((stop - start, k), dtype=bool)
     own[rows, ii[start:stop]] = own[rows, jj[start:stop]] = True
-    others = ~own
     own_inf = np.where(own, np.inf, 0.0)
-    for arr in (own, others, own_inf):
+    for arr in (own, own_inf):
         arr.setflags(write=False)
-    return own, others, own_inf
+    return own, own_inf
 
 
 def _own(k: int, cols: slice):
@@ -213,11 +212,14 @@ def zonohedron(
         np.minimum(sin_min[rows], _min(sin, axis=1), out=sin_min[rows])
         nrm = c / (sin + (sin == 0.0))[:, :, None]  # reducible states are rebuilt: no 0/0 here
         aproj = abs(nrm @ H[rows])  # (n, p, k)
-        own, others, own_inf = _own(k, cols)
+        own, own_inf = _own(k, cols)
         block = normals[rows, cols]
         block[:, :, 0] = nrm
         np.negative(nrm, out=block[:, :, 1])
-        offsets[rows, cols] = _sum(aproj * others, axis=2)[:, :, None]
+        # The support function of the computed normal, own pair included: |n . h_i| is round-off
+        # (1e-16 |h_i|) for a well-conditioned pair, but about 1e-16 / |u_i x u_j| of it for
+        # two generators at an angle just above ANGLE_TOL, whose cross product is that coarse.
+        offsets[rows, cols] = _sum(aproj, axis=2)[:, :, None]
         # A pair's own generators span its plane by construction; others lie in it within ANGLE_TOL.
         third = aproj + own_inf <= limit[rows][:, None, :]
         flagged = _any(third, axis=2)
