@@ -42,7 +42,7 @@ from .._records import build
 from .._validation import check_matrix, check_vector
 from ._generators import canonical_signs, column_norms, reduce_generators
 from ._polygon import zonogon, zonogon_vertices
-from ._zonohedron import BLOCK, zonohedron, zonohedron_polygons
+from ._zonohedron import blocks, zonohedron, zonohedron_polygons
 from ._zonotope import Zonotope, cache_vertices, max_facet_count, membership_tolerance
 
 __all__ = ["ZonotopeBatch", "zonotope", "zonotope_batch"]
@@ -404,12 +404,10 @@ class _Packed:
         each facet then supports the zonotope itself, and the pairs of a flat
         one get its half-thickness (0 for exactly flat generators).
         """
-        f, k = int(self.count[i]), G.shape[1]
-        step = max(1, BLOCK // max(k, 1))
-        for start in range(0, f, step):
-            stop = min(f, start + step)
-            proj = self.normals[i, start:stop] @ G
-            self.offsets[i, start:stop] = np.add.reduce(abs(proj), axis=1)
+        f = int(self.count[i])
+        for _, rows in blocks(1, f, G.shape[1]):
+            proj = self.normals[i, rows] @ G
+            self.offsets[i, rows] = np.add.reduce(abs(proj), axis=1)
 
     def put_flat(self, i: int, G, U, rank: int, vertices: bool) -> None:
         """A flat zonotope: built in its affine hull, plus equality pairs for the rest."""
