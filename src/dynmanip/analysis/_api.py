@@ -27,7 +27,7 @@ from ..capability import AccelerationPolytope, empirical_beta
 from ..dynamics import BatchTerms, DynamicsTerms
 from ..ellipsoid import Ellipsoid
 from ..robot import torque_limits
-from ._kernel import Evaluation, evaluate
+from ._kernel import Evaluation, evaluate, states_per_call
 from ._results import BatchAnalysis, CapabilityAnalysis, DirectionalCapability
 
 __all__ = [
@@ -241,6 +241,7 @@ def iter_analyze_batch(
     chunk_size = check_positive_int("chunk_size", chunk_size)
     d = None if direction is None else check_direction("direction", direction, robot.m)
     lo, hi = torque_limits(robot)
+    chunk_size = min(chunk_size, states_per_call(robot.m, robot.n))  # many joints: many facets
     for start in range(0, Q.shape[0], chunk_size):
         stop = min(start + chunk_size, Q.shape[0])
         terms = robot.batch_terms(Q[start:stop], QD[start:stop], check_input=False)
@@ -274,7 +275,9 @@ def analyze_batch(
     direction : (m,) array_like, optional
         Task-space direction for the directional capability.
     chunk_size : int, default 4096
-        States per chunk; bounds the working memory.
+        States per chunk; bounds the working memory.  Fewer when the
+        polytopes have many facets (many joints): a chunk's facets stay
+        within :data:`~dynmanip.analysis._kernel.FACET_BUDGET` values.
     facets : bool, default True
         Keep the packed facets (``normals``, ``offsets``); False saves
         ``N F (m + 1)`` floats when only the scalar measures are wanted.

@@ -40,9 +40,20 @@ from ..dynamics import (
     velocity_bias_from_map,
 )
 from ..ellipsoid import principal_axes
-from ..zonotope import ZonotopeBatch, zonotope_batch
+from ..zonotope import ZonotopeBatch, max_facet_count, zonotope_batch
 
-__all__ = ["Evaluation", "evaluate"]
+__all__ = ["FACET_BUDGET", "Evaluation", "evaluate", "states_per_call"]
+
+FACET_BUDGET = 1 << 24
+"""Facet values (normals and offsets) one :func:`evaluate` call holds at most: 128 MB.
+
+A 7-joint arm's polytopes have 42 facets, so this is 99 864 states; a 200-joint
+chain's have 39 800, so 105 states a call."""
+
+
+def states_per_call(m: int, n: int) -> int:
+    """States per :func:`evaluate` call that keep its facets within :data:`FACET_BUDGET` (>= 1)."""
+    return max(1, FACET_BUDGET // (max_facet_count(m, n) * (m + 1)))
 
 
 class Evaluation(NamedTuple):
