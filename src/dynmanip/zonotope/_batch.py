@@ -6,7 +6,9 @@ hull): :mod:`._polygon` in 2-D, :mod:`._zonohedron` in 3-D; :func:`zonotope`
 is the same construction for a stack of one.  Degenerate cases are normal
 cases: zero generators are dropped and parallel ones merged
 (:mod:`._generators`), and when the generators span fewer than ``m``
-dimensions (a rank-deficient J M^-1 L, e.g. at a singularity) the zonotope is
+dimensions (a rank-deficient J M^-1 L, e.g. at a singularity; or fewer than m
+generators left after merging; or, in 3-D, all of them within ``ANGLE_TOL``
+of one pair's plane) the zonotope is
 *flat*: it is built in its affine hull and the directions normal to that hull
 appear as pairs of facets ``w . x <= w . c + t`` and ``-w . x <= -w . c + t`` --
 an equality written as two inequalities -- so that ``normals @ x <= offsets``
@@ -21,7 +23,9 @@ describes (parallel within ``ANGLE_TOL``) and the rank decided by
 ``RANK_RTOL``, the facets are the zonotope's own (every facet's offset is the
 support function in its normal, so the facets contain the zonotope; no facet
 of it is missing beyond a plane grouped with another within ``ANGLE_TOL``),
-and every vertex is a corner ``c + G s`` of the box image.  The support
+and every vertex is a point ``c + G s`` (``|s|_inf <= 1``) of the zonotope: a
+corner of the box image, but for the coefficient 0 of a dropped zero
+generator (and, for a flat zonotope, the projection onto its hull).  The support
 function of the vertices equals ``d . c + sum_l |d . g_l|`` within about
 ``ANGLE_TOL`` times ``sum_l |g_l|`` in every direction d; the tests check
 this against all 2^k corners for near-parallel (1e-15 to 1e-6 rad),

@@ -5,10 +5,22 @@ The facet constructions of :mod:`._polygon` and :mod:`._zonohedron` take
 state of a real arm already is reduced (its generators are in *generic
 position*); the others are reduced here, one state at a time, by dropping the
 zero generators and summing the parallel ones -- which does not change the
-zonotope, because the coefficients range over a symmetric box.
+zonotope of exactly parallel generators, because the coefficients range over
+a symmetric box.
 
 Parallel means ``|u x v| < ANGLE_TOL`` for the unit generators u, v: a test of
-the angle that does not depend on their orientation.
+the angle that does not depend on their orientation.  Zero means no longer
+than ``RANK_RTOL`` times the longest generator.  What that costs, at most:
+
+* merging two generators at an angle below ``ANGLE_TOL`` shrinks the zonotope
+  (the merged one lies inside) and lowers its support function by less than
+  ``2 ANGLE_TOL`` times the shorter one's length;
+* dropping a zero generator lowers it by that generator's length.
+
+The offsets of a zonotope built from merged or dropped generators are then
+recomputed from the generators as given (:mod:`._batch`), so its facets still
+contain it; its vertices are corners of the merged generators' box image, so
+they lie in it.
 """
 
 from __future__ import annotations
