@@ -75,9 +75,14 @@ RUNNABLE = [b for b in ALL if b.lang in ("bash", "console", "python")]
 def console_commands(block: Block) -> list[tuple[str, str | None]]:
     """The ``$ `` commands of a console block, each with the error line shown after it (if any)."""
     commands: list[tuple[str, str | None]] = []
+    continued = False
     for line in block.code.splitlines():
-        if line.startswith("$ "):
+        if continued:  # the line after a trailing backslash belongs to the command
+            commands[-1] = (commands[-1][0] + "\n" + line, None)
+            continued = line.endswith("\\")
+        elif line.startswith("$ "):
             commands.append((line[2:], None))
+            continued = line.endswith("\\")
         elif commands and " error: " in line and commands[-1][1] is None:
             commands[-1] = (commands[-1][0], line.strip())
     return commands
