@@ -167,3 +167,64 @@ def test_library_messages_are_told_in_option_terms(message, translated):
 
     options = {"q": "--q", "qd": "--qd", "tau_limits": "--tau-limits", "q0": "--q"}
     assert in_option_terms(message, options).startswith(translated)
+
+
+# --------------------------------------------------------------- help, typos and progress
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["analyze", "--directon=-1,0", "--q", "1,2,3"], "did you mean --direction?"),
+        (["analyze", "--qq", "1,2,3"], "unrecognized option --qq; did you mean --q?"),
+        (["analyze", "--q", "1,2,3", "--zzzz", "1"], "see 'dynmanip analyze --help'"),
+    ],
+)
+def test_a_mistyped_option_is_named_with_the_closest_one(capsys, argv, message):
+    # Before: "unrecognized arguments: --directon=-1,0", and --qq reported as a missing --q.
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err
+    assert err.startswith("dynmanip analyze: error: unrecognized option"), err
+
+
+def test_every_command_help_ends_with_an_example(capsys):
+    from dynmanip.cli import _SUBCOMMANDS
+
+    for name in _SUBCOMMANDS:
+        assert main([name, "--help"]) == 0
+        out = capsys.readouterr().out
+        assert "examples:\n  dynmanip " + name in out, name
+    assert main(["analyze", "--help"]) == 0
+    out = capsys.readouterr().out
+    assert "rad/s" in out and "rad (m for prismatic" in out
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["reproduce", "case-a", "--out", "{tmp}/r"],
+        ["trajectory", "--input", "{tmp}/long.csv", "--out", "{tmp}/t"],
+        ["sweep", "--samples", "60000", "--seed", "1", "--out", "{tmp}/s"],
+    ],
+    ids=lambda a: a[0],
+)
+def test_long_commands_show_progress_on_a_terminal_and_not_with_quiet(
+    capsys, monkeypatch, tmp_path, argv
+):
+    t = np.linspace(0.0, 30.0, 20_000)  # long enough to outlast the bar's half-second delay
+    q = np.column_stack([np.sin(t), np.cos(t), 0.5 * np.sin(2 * t)])
+    np.savetxt(
+        tmp_path / "long.csv",
+        np.column_stack([t, q]),
+        delimiter=",",
+        header="t,q1,q2,q3",
+        comments="",
+    )
+    argv = [a.format(tmp=tmp_path) for a in argv]
+    assert main(argv) == 0  # not a terminal (captured): no bar
+    assert capsys.readouterr().err == ""
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "100%" in err, err
+    assert main([*argv, "--quiet"]) == 0
+    assert capsys.readouterr().err == ""

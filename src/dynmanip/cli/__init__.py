@@ -10,6 +10,7 @@ exit status 2; see :func:`main`.
 from __future__ import annotations
 
 import argparse
+import difflib
 import errno
 import importlib
 import os
@@ -50,10 +51,72 @@ def in_option_terms(message: str, options: dict[str, str]) -> str:
     return message
 
 
+# One or two commands per subcommand, shown at the end of its --help.
+_EXAMPLES = {
+    "analyze": [
+        "dynmanip analyze --q pi/2,-pi/2,-pi/2 --qd 1,1,1 --direction -1,0",
+        "dynmanip analyze --robot panda --q 0,-0.785,0,-2.356,0,1.571,0.785 --json",
+    ],
+    "explore": ["dynmanip explore --robot chiacchio3", "dynmanip explore --robot panda --port 0"],
+    "lift": ["dynmanip lift --payload 6.5 --seed 3 --budget 4000 --out lift-seed3"],
+    "posture": ["dynmanip posture --q 1.5708,-1.5708,-1.5708 --direction -1,0 --speed 1"],
+    "reproduce": ["dynmanip reproduce", "dynmanip reproduce case-a --out reproduction"],
+    "robots": ["dynmanip robots"],
+    "sweep": [
+        "dynmanip sweep --robot panda --samples 20000 --seed 1 --speed 1 --out sweep-panda",
+        "dynmanip sweep --grid 30 --speed 2 --out sweep-planar     # 30^3 states",
+    ],
+    "trajectory": [
+        "dynmanip trajectory --robot panda --input examples/panda_reach.csv --out traj-panda",
+    ],
+    "velocity": ["dynmanip velocity --q pi/2,-pi/2,-pi/2 --speed 3 --fraction 0.5"],
+}
+
+
 class _Parser(argparse.ArgumentParser):
+    #: the command line being parsed, so that an error can point at a mistyped option
+    argv: list[str] = []
+
     def error(self, message: str):  # one line, exit status 2
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        prog, mistyped = _mistyped_option(self, self.argv)
+        if mistyped and (
+            message.startswith("unrecognized arguments")
+            or message.startswith("the following arguments are required")
+        ):
+            message = mistyped  # the cause, not its consequence (--qq reported as "no --q")
+        else:
+            prog = self.prog
+        sys.stderr.write(f"{prog}: error: {message}\n")
         raise SystemExit(2)
+
+
+def _options(parser: argparse.ArgumentParser, argv: list[str]) -> tuple[str, set[str]]:
+    """The prog and long options of the (sub)command ``argv`` runs."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for token in argv:
+                if token in action.choices:
+                    return _options(action.choices[token], argv)
+    longs = {s for a in parser._actions for s in a.option_strings if s.startswith("--")}
+    return parser.prog, longs
+
+
+def _mistyped_option(parser: argparse.ArgumentParser, argv: list[str]) -> tuple[str, str | None]:
+    """The command's prog and, for the first unknown option, what to say about it.
+
+    ``unrecognized option --directon; did you mean --direction?``
+    """
+    prog, known = _options(parser, argv)
+    for token in argv:
+        name = token.split("=", 1)[0]
+        if not name.startswith("--") or name in known:
+            continue
+        if sum(k.startswith(name) for k in known) == 1:  # argparse takes unique prefixes
+            continue
+        close = difflib.get_close_matches(name, sorted(known), n=1, cutoff=0.6)
+        hint = f"; did you mean {close[0]}?" if close else f"; see '{prog} --help'"
+        return prog, f"unrecognized option {name}{hint}"
+    return prog, None
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -69,6 +132,10 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for name in _SUBCOMMANDS:
         importlib.import_module(f"{__name__}.{name}").register(sub)
+    for name, command in sub.choices.items():
+        if name in _EXAMPLES and not command.epilog:
+            command.epilog = "examples:\n" + "\n".join(f"  {e}" for e in _EXAMPLES[name])
+            command.formatter_class = argparse.RawDescriptionHelpFormatter
     return parser
 
 
@@ -119,8 +186,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _run(argv: list[str]) -> tuple[int, str]:
     """Parse and run one command; returns its exit status and the command's name."""
     parser = build_parser()
+    _Parser.argv = _join_negative_values(argv)
     try:
-        args = parser.parse_args(_join_negative_values(argv))
+        args = parser.parse_args(_Parser.argv)
     except SystemExit as exc:  # --help, --version, or a usage error already printed
         return (int(exc.code or 0) if not isinstance(exc.code, str) else 2), ""
     command = args.command

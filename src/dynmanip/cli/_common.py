@@ -29,6 +29,8 @@ __all__ = [
     "format_vector",
     "option_names",
     "progress_bar",
+    "add_quiet_argument",
+    "show_progress",
     "held_log_records",
 ]
 
@@ -285,15 +287,40 @@ class OutputDir:
             shutil.rmtree(self._created, ignore_errors=True)
 
 
+def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
+    """``--quiet`` (alias ``--no-progress``): no progress bar; none is drawn off a terminal."""
+    parser.add_argument(
+        "--quiet",
+        "--no-progress",
+        dest="quiet",
+        action="store_true",
+        help="no progress bar (one is drawn on stderr only when it is a terminal)",
+    )
+
+
+def show_progress(args: argparse.Namespace) -> bool:
+    """Whether to draw a progress bar: stderr is a terminal and ``--quiet`` was not given."""
+    if getattr(args, "quiet", False):
+        return False
+    try:
+        return bool(sys.stderr.isatty())
+    except (AttributeError, ValueError):  # a closed or replaced stderr
+        return False
+
+
 @contextmanager
-def progress_bar(**kwargs) -> Iterator[Any]:
+def progress_bar(args: argparse.Namespace | None = None, **kwargs) -> Iterator[Any]:
     """A tqdm bar on stderr that leaves no line behind when the command fails.
 
     A finished bar stays on screen as its own line; after an error it is
-    erased, so that the error stays the only line on stderr.
+    erased, so that the error stays the only line on stderr.  With ``args``,
+    the bar is drawn only where :func:`show_progress` says so (``disable=``
+    in ``kwargs`` can silence it further).
     """
     from tqdm import tqdm
 
+    if args is not None:
+        kwargs["disable"] = kwargs.get("disable", False) or not show_progress(args)
     bar = tqdm(file=sys.stderr, **kwargs)
     try:
         yield bar

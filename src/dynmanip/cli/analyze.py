@@ -26,9 +26,17 @@ def register(sub) -> None:
         ),
     )
     add_robot_arguments(parser)
-    parser.add_argument("--q", required=True, type=vector_arg("--q"), help="joint positions")
     parser.add_argument(
-        "--qd", type=vector_arg("--qd"), default=None, help="joint velocities (default: zero)"
+        "--q",
+        required=True,
+        type=vector_arg("--q"),
+        help="joint positions, rad (m for prismatic joints), comma-separated; pi/2 works",
+    )
+    parser.add_argument(
+        "--qd",
+        type=vector_arg("--qd"),
+        default=None,
+        help="joint velocities, rad/s (m/s for prismatic joints; default: zero)",
     )
     parser.add_argument(
         "--direction",

@@ -51,8 +51,10 @@ def register(sub) -> None:
         metavar="FILE.csv",
         help="a trajectory CSV (t, q1..qn[, qd1..qdn], as for 'dynmanip trajectory') to play",
     )
-    parser.add_argument("--q", type=vector_arg("--q"), default=None, help="starting positions")
-    parser.add_argument("--qd", type=vector_arg("--qd"), default=None, help="starting velocities")
+    parser.add_argument("--q", type=vector_arg("--q"), default=None, help="starting positions, rad")
+    parser.add_argument(
+        "--qd", type=vector_arg("--qd"), default=None, help="starting velocities, rad/s"
+    )
     parser.add_argument(
         "--no-meshes", action="store_true", help="draw the links as segments, not URDF meshes"
     )

@@ -8,7 +8,15 @@ import math
 import os
 import shlex
 
-from ._common import CLIError, OutputDir, count_arg, number_arg, option_names
+from ._common import (
+    CLIError,
+    OutputDir,
+    add_quiet_argument,
+    count_arg,
+    number_arg,
+    option_names,
+    show_progress,
+)
 
 
 def register(sub) -> None:
@@ -53,7 +61,7 @@ def register(sub) -> None:
         help="processes for the rollouts (default: the number of cores; at most 256)",
     )
     parser.add_argument("--method", choices=METHODS, default="cmaes", help="search method (cmaes)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_quiet_argument(parser)
     parser.set_defaults(func=run, options=option_names(parser))
 
 
@@ -87,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         method=args.method,
         workers=workers,
-        progress=not args.quiet,
+        progress=show_progress(args),
     )
     command = _reconstruct(args)
     report = result.success

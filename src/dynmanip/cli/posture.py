@@ -36,7 +36,10 @@ def register(sub) -> None:
     )
     add_robot_arguments(parser)
     parser.add_argument(
-        "--q", required=True, type=vector_arg("--q"), help="start configuration (rad)"
+        "--q",
+        required=True,
+        type=vector_arg("--q"),
+        help="start configuration, rad, comma-separated; pi/2 works",
     )
     parser.add_argument(
         "--direction",

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ._common import OutputDir
+from ._common import OutputDir, add_quiet_argument, progress_bar
 
 
 def register(sub) -> None:
@@ -27,15 +27,25 @@ def register(sub) -> None:
         help=f"which cases to run (default: all): {', '.join(case_names())}",
     )
     parser.add_argument("--out", default="reproduction", help="output folder (./reproduction)")
+    add_quiet_argument(parser)
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..studies import present_cases, reproduce
+    from ..studies import case_names, present_cases, reproduce
 
     out = OutputDir(args.out)  # an unusable --out is refused before any case runs
-    with out:  # a failed run removes the folders it made
-        results = reproduce(args.cases or None, out.path)
+    cases = list(dict.fromkeys(args.cases)) if args.cases else case_names()
+    with out, progress_bar(args, total=len(cases), unit="case", desc="reproduce") as bar:
+        started: list[str] = []
+
+        def advance(name: str) -> None:  # a case starts: the one before it is done
+            bar.update(len(started) > 0)
+            started.append(name)
+            bar.set_postfix_str(name)
+
+        results = reproduce(args.cases or None, out.path, progress=advance)
+        bar.update(1)
     for res in results:
         bad = [c for c in res.checks if not c.passed]
         print(

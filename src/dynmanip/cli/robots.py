@@ -6,7 +6,15 @@ import argparse
 
 
 def register(sub) -> None:
-    parser = sub.add_parser("robots", help="list the robots known by name")
+    parser = sub.add_parser(
+        "robots",
+        help="list the robots known by name",
+        description=(
+            "List the robots --robot NAME accepts: the paper's planar arms, and with the "
+            "[robots] extra the Panda, UR5, UR10 and xArm7 from example-robot-data, with "
+            "their joints and end-effector frames.  Any other arm: --urdf FILE --frame NAME."
+        ),
+    )
     parser.set_defaults(func=run)
 
 

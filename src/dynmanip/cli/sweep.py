@@ -13,6 +13,7 @@ from typing import Any
 from ._common import (
     CLIError,
     OutputDir,
+    add_quiet_argument,
     add_robot_arguments,
     count_arg,
     held_log_records,
@@ -44,7 +45,7 @@ def register(sub) -> None:
         type=count_arg("--grid"),
         default=None,
         metavar="K",
-        help="points per joint (K^n states, at most 1e10)",
+        help="K points per joint over its limits: K^n states for n joints (at most 1e10)",
     )
     mode.add_argument(
         "--samples",
@@ -103,7 +104,7 @@ def register(sub) -> None:
         "(default: 30, at most 3600)",
     )
     parser.add_argument("--out", required=True, type=Path, help="output directory")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_quiet_argument(parser)
     parser.set_defaults(func=run, options=option_names(parser))
 
 
@@ -234,7 +235,7 @@ def run(args: argparse.Namespace) -> int:
                     total=count,
                     unit="state",
                     delay=0.5,  # quick runs and early errors print no bar
-                    disable=args.no_progress,
+                    args=args,
                 )
             )
             try:

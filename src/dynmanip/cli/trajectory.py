@@ -10,6 +10,7 @@ import numpy as np
 from ._common import (
     CLIError,
     OutputDir,
+    add_quiet_argument,
     add_robot_arguments,
     option_names,
     progress_bar,
@@ -47,7 +48,7 @@ def register(sub) -> None:
         default=None,
         help="task-space direction for the directional capability",
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_quiet_argument(parser)
     parser.set_defaults(func=run, options=option_names(parser))
 
 
@@ -69,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     states = States.read_csv(args.input, robot.n)
     instants = _instant_indices(states.t, args.instants)
     N = len(states)
-    with progress_bar(total=N, unit="step", disable=args.no_progress or N < 2000) as bar:
+    with progress_bar(args, total=N, unit="step") as bar:
         res = analyze_along(
             robot, states, direction=args.direction, chunk_size=1024, progress=bar.update
         )

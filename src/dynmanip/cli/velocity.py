@@ -34,12 +34,17 @@ def register(sub) -> None:
         ),
     )
     add_robot_arguments(parser)
-    parser.add_argument("--q", required=True, type=vector_arg("--q"), help="joint positions")
+    parser.add_argument(
+        "--q",
+        required=True,
+        type=vector_arg("--q"),
+        help="joint positions, rad (m for prismatic joints), comma-separated; pi/2 works",
+    )
     parser.add_argument(
         "--speed",
         type=number_arg("--speed"),
         default=1.0,
-        help="joint speed bound v = |qd| for the robust radius and the bias set (1.0)",
+        help="joint speed bound v = |qd|, rad/s, for the robust radius and the bias set (1.0)",
     )
     parser.add_argument(
         "--fraction",

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import importlib
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..report import StudyResult, relink, write_json
@@ -37,7 +37,10 @@ def case_names() -> list[str]:
 
 
 def reproduce(
-    cases: Sequence[str] | None = None, out: str | Path = "reproduction"
+    cases: Sequence[str] | None = None,
+    out: str | Path = "reproduction",
+    *,
+    progress: Callable[[str], object] | None = None,
 ) -> list[StudyResult]:
     """Run case studies and write their outputs and the combined report.
 
@@ -48,6 +51,8 @@ def reproduce(
     out : path-like
         Output folder, created if needed.  Cases already in it from an
         earlier run stay, and the combined report covers them too.
+    progress : callable, optional
+        Called with each case's name when it starts (e.g. to advance a bar).
 
     Returns
     -------
@@ -62,6 +67,8 @@ def reproduce(
     out.mkdir(parents=True, exist_ok=True)
     results = []
     for name in names:
+        if progress is not None:
+            progress(name)
         module = importlib.import_module(f"{__name__}.{CASES[name]}")
         case_dir = out / name
         case_dir.mkdir(parents=True, exist_ok=True)
