@@ -128,3 +128,19 @@ def test_polytope_figure_explains_every_element(spatial4, arm):
         ]
         assert labels[3].startswith("x_vel: ") and labels[4].startswith("x_grav: ")
         assert "m/s$^2$" in labels[3]
+
+
+def test_velocity_figure_with_joint_speed_limits_does_not_say_rad_per_s():
+    # Before: with --qd-limits the speeds are |qd / qd_limits|, and the figure said rad/s.
+    import matplotlib.pyplot as plt
+
+    from dynmanip.plotting import velocity_figure
+    from dynmanip.robot import chiacchio3
+    from dynmanip.velocity_map import velocity_analysis
+
+    va = velocity_analysis(chiacchio3(), [1.5708, -1.5708, -1.5708], qd_scale=[2.0, 3.0, 5.0])
+    fig = velocity_figure(va, 1.0)
+    texts = [t for ax in fig.axes for t in (ax.get_title(), ax.get_xlabel(), ax.get_ylabel())]
+    assert not [t for t in texts if "rad/s" in t], texts
+    assert any("scaled units" in t for t in texts)
+    plt.close(fig)

@@ -223,6 +223,7 @@ def run(args: argparse.Namespace) -> int:
     timeout = check_timeout("timeout", DEFAULT_TIMEOUT if args.timeout is None else args.timeout)
     out = OutputDir(args.out)  # checked now, made only when there is something to write
     count = args.grid**robot.n if args.grid is not None else args.samples
+    mode = f"grid {args.grid}^{robot.n}" if args.grid is not None else f"{args.samples} samples"
     with out:
         with contextlib.ExitStack() as stack:
             client = None
@@ -235,6 +236,7 @@ def run(args: argparse.Namespace) -> int:
                     total=count,
                     unit="state",
                     delay=0.5,  # quick runs and early errors print no bar
+                    desc=f"sweep {robot.name}, {mode}",  # what runs, while it runs
                     args=args,
                 )
             )
@@ -277,7 +279,6 @@ def run(args: argparse.Namespace) -> int:
         summary = result.to_dict()
         write_json(folder / "summary.json", summary)
         save_figure(radius_histogram_figure(result), folder / "radius_histogram")
-    mode = f"grid {args.grid}^{robot.n}" if args.grid is not None else f"{args.samples} samples"
     print(f"robot: {robot.name}  states: {summary['states']} ({mode}, seed {args.seed})")
     print(f"joint speed |qd| = {args.speed:g} rad/s, direction: {summary['direction_mode']}")
     print(f"scheduler: {result.scheduler}")

@@ -341,6 +341,8 @@ def velocity_figure(va: VelocityAnalysis, speed: float):
             ax.set_aspect("equal")
     ax3 = fig.add_subplot(grid[1, 0])
     plot_robust_radius(va.robustness, ax3)
+    if va.qd_scale is not None:  # --qd-limits: speeds are |qd / qd_limits|, not rad/s
+        ax3.set_xlabel("joint speed bound v = |qd / qd_limits| (scaled units)")
     ax3.axvline(speed, color="0.5", lw=0.8, ls="-.", label=f"|qd| = {speed:g} (panel a)")
     ax3.set_title(f"(c) velocity-robust acceleration radius, {va.robot}", fontsize=10)
     ax3.legend(fontsize=8.5, loc="lower left")
