@@ -201,6 +201,7 @@ class ExplorerApp:
         scene.set_up_direction("+y" if ex.planar else "+z")
         # Shadows cost most of a frame in a software renderer (no GPU), and say nothing here.
         scene.configure_default_lights(enabled=True, cast_shadow=False)
+        scene.configure_environment_map(None)  # image-based lighting: a second costly pass
         if ex.planar:
             scene.add_grid(
                 "/grid", width=4 * length, height=4 * length, plane="xy", position=(0.0, 0.0, -0.01)
