@@ -51,7 +51,8 @@ def register(sub) -> None:
         "--drive-joint",
         type=count_arg("--drive-joint"),
         default=1,
-        help="joint (1-based) that drives the self-motion (default: 1)",
+        help="joint (1-based; the Python API's drive= counts from 0) that drives the "
+        "self-motion (default: 1)",
     )
     parser.add_argument(
         "--speed",

@@ -227,7 +227,7 @@ def trace_self_motion(
     tol : float, default 1e-10
         End-effector position tolerance of the corrector, m.
     drive : int, default 0
-        Joint whose increase sets the first tracing direction.
+        Joint (0-based) whose increase sets the first tracing direction.
     periodic : (n,) array_like of bool, optional
         Joints whose angles are 2 pi-periodic (for detecting a closed loop on
         the torus); all joints by default.  Give ``False`` for prismatic ones.
