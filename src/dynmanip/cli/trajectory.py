@@ -136,10 +136,7 @@ def _write(folder: Path, args, robot, states, res, instants) -> tuple[dict, list
                 "radius": a.radius,
             },
         )
-        title = (
-            f"{robot.name} at t = {states.t[i]:g} s: r* = {a.radius:.3g} m/s$^2$\n"
-            "black arrow x_vel, blue arrow x_grav, dot: zero acceleration"
-        )
+        title = f"{robot.name} at t = {states.t[i]:g} s: r* = {a.radius:.3g} m/s$^2$"
         save_figure(polytope_figure(a, names, title=title), stem)
         drawn.append(stem.name + ".png")
     source = "differentiated from q (np.gradient over t)" if differentiated else "read"

@@ -34,8 +34,9 @@ def capability_vs_time_figure(t, result, *, instants=(), title: str = ""):
     ax.plot(t, result.radius, color="0.55", lw=2.2, label="acceleration radius r*")
     ax.plot(t, np.linalg.norm(result.x_grav, axis=1), color="C0", lw=1.0, label="|x_grav|")
     ax.plot(t, np.linalg.norm(result.x_vel, axis=1), color="k", lw=1.8, label="|x_vel|")
-    for i in instants:
-        ax.axvline(t[i], color="C3", lw=0.8, ls=":")
+    for k, i in enumerate(instants):  # one legend entry for all of them
+        label = "polytope drawn (polytope_t*.png)" if k == 0 else None
+        ax.axvline(t[i], color="C3", lw=0.8, ls=":", label=label)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("acceleration (m/s$^2$)")
     ax.set_title(title, fontsize=9)
