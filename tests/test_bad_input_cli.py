@@ -8,6 +8,7 @@ not answer, and what a failed run leaves behind.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -611,3 +612,82 @@ def test_library_sizes_are_bounded_too(call, message):
     # the CLI checks these through the library, so a script gets the same bound
     with pytest.raises(ValueError, match=f"{message} must be at most"):
         call(chiacchio3())
+
+
+def test_a_listener_that_is_not_a_dask_scheduler_is_named(tmp_path, capsys):
+    # Before: Dask read the banner as a frame length and the CLI said "out of memory".
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(1)
+    port = server.getsockname()[1]
+
+    def greet():
+        with contextlib.suppress(OSError):
+            conn, _ = server.accept()
+            conn.sendall(b"SSH-2.0-OpenSSH_9.6\r\n" * 64)
+            time.sleep(5)
+            conn.close()
+
+    threading.Thread(target=greet, daemon=True).start()
+    try:
+        code = main(
+            [
+                "sweep",
+                "--samples",
+                "20",
+                "--scheduler",
+                f"tcp://127.0.0.1:{port}",
+                "--timeout",
+                "3",
+                "--out",
+                str(tmp_path / "x"),
+            ]
+        )
+        err = capsys.readouterr().err
+        assert code == 2 and err.count("\n") == 1, err
+        assert "out of memory" not in err
+    finally:
+        server.close()
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["sweep", "--samples", "1" + "0" * 400, "--out", "x"],
+        ["lift", "--budget", "1" + "0" * 400, "--out", "x"],
+        [
+            "posture",
+            "--q",
+            "1.5708,-1.5708,-1.5708",
+            "--direction",
+            "-1,0",
+            "--points",
+            "1" + "0" * 400,
+        ],
+    ],
+    ids=["samples", "budget", "points"],
+)
+def test_counts_beyond_a_float_name_their_option(argv, capsys):
+    # Before: "int too large to convert to float", naming nothing.
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 2 and "must be at most" in err and "about 1e400" in err, err
+
+
+@pytest.mark.parametrize("budget", [2.7, "5", float("inf")])
+def test_policy_search_refuses_counts_it_would_truncate(budget):
+    from dynmanip.lift import LiftTask, policy_search
+
+    with pytest.raises(ValueError, match="budget must be a positive integer"):
+        policy_search(LiftTask(chiacchio3(payload=6.5)), budget=budget)
+
+
+def test_a_corrupt_case_in_the_output_folder_is_named(tmp_path, capsys):
+    # Before: an AttributeError traceback (exit 1), or a JSON error without a file name.
+    case = tmp_path / "R" / "case-b"
+    case.mkdir(parents=True)
+    (case / "report.md").write_text("## B\n")
+    (case / "summary.json").write_text("[1, 2]")
+    code = main(["reproduce", "case-a", "--out", str(tmp_path / "R")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "case-b/summary.json" in err, err

@@ -142,7 +142,7 @@ def test_random_search_improves_and_workers_do_not_change_result(short_task):
     [
         ({"method": "annealing"}, "method must be one of"),
         ({"budget": 0}, "budget must be a positive"),
-        ({"workers": 0}, "workers must be at least 1"),
+        ({"workers": 0}, "workers must be a positive integer"),
         ({"sigma": -1.0}, "sigma must be positive"),
     ],
 )

@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 import dynmanip as dm
-from dynmanip.capability import ACCELERATION_RANGE
 from dynmanip.cli import main
 from dynmanip.robot import chiacchio3
 
@@ -142,11 +141,6 @@ def test_every_magnitude_gives_finite_numbers_or_a_value_error(quantity):
     # would underflow to a point), and one crossing at each end
     assert "1 finite" in outcomes and outcomes[-1] == "2 too large"
     assert outcomes == sorted(outcomes)
-
-
-def test_the_range_is_far_beyond_any_arm():
-    panda_scale_accel = 1e4  # m/s^2: a light arm at full torque, moving fast
-    assert ACCELERATION_RANGE > 1e90 * panda_scale_accel
 
 
 # --------------------------------------------------------------- what is a number

@@ -58,6 +58,9 @@ def _one_line_cli_error(capsys, *args) -> str:
         ('<mass value="2.5"/>', '<mass value="nan"/>', "link 'upper_arm'"),
         ('ixx="0.055"', 'ixx="inf"', "link 'upper_arm'"),
         ('ixx="0.055"', 'ixx="1_0"', "link 'upper_arm'"),
+        # pinocchio drops the whole <inertial> for these two, silently
+        ('<mass value="2.5"/>', '<mass value="2.5 "/>', "link 'upper_arm'"),
+        ('<mass value="2.5"/>', '<mass value="\uff12.\uff15"/>', "link 'upper_arm'"),
         ('<origin xyz="0 0 0.5" rpy="0 0 0"/>', '<origin xyz="0 0.5" rpy="0 0 0"/>', "'elbow'"),
         ('effort="30"', 'effort="30Nm"', "joint 'elbow'"),
         ('<axis xyz="1 0 0"/>', '<axis xyz="0 0 0"/>', "joint 'wrist'"),

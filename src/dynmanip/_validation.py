@@ -554,7 +554,12 @@ def check_count(name: str, value, *, maximum: int, why: str = "", minimum: int =
         raise ValueError(f"{name} must be {kind}, got {value!r}")
     if as_int > maximum:
         reason = f" ({why})" if why else ""
-        shown = f"{as_int:,}" if as_int < 10**15 else f"{as_int:.3g}"
+        if as_int < 10**15:
+            shown = f"{as_int:,}"
+        elif as_int < 10**300:
+            shown = f"{as_int:.3g}"
+        else:  # beyond a float: only its order of magnitude
+            shown = f"about 1e{len(str(as_int)) - 1}"
         raise ValueError(f"{name} must be at most {maximum:,}{reason}, got {shown}")
     return as_int
 

@@ -322,9 +322,11 @@ def sweep_spec(
     if grid is not None:
         grid = check_count("grid", grid, maximum=MAX_SWEEP_STATES)
         if grid**robot.n > MAX_SWEEP_STATES:
+            states = grid**robot.n  # an int: may be far beyond a float
+            shown = f"{states:.3g}" if states < 1e300 else f"about 1e{len(str(states)) - 1}"
             raise ValueError(
                 f"grid must give at most {MAX_SWEEP_STATES:.0e} states ({_STATES_WHY}), got "
-                f"{grid}^{robot.n} = {grid**robot.n:.3g}; use samples="
+                f"{grid}^{robot.n} = {shown}; use samples="
             )
     if samples is not None:
         samples = check_count("samples", samples, maximum=MAX_SWEEP_STATES, why=_STATES_WHY)

@@ -158,6 +158,8 @@ def _dask(args, timeout: float) -> Iterator[Any]:
                 raise CLIError(f"no answer from {where} within {timeout:g} s (--timeout)") from None
             except OSError as exc:
                 raise CLIError(f"cannot reach {where}: {_reason(exc)}") from None
+            except MemoryError:  # Dask read another service's greeting as a frame length
+                raise CLIError(f"{args.scheduler} does not speak Dask's protocol") from None
             except ValueError as exc:  # a malformed address
                 raise CLIError(f"--scheduler: {exc}") from None
         else:

@@ -176,28 +176,26 @@ class _RestartingCMAES:
         return self.es.sigma
 
 
-def check_search_size(budget: int, workers: int) -> None:
+def check_search_size(budget: int, workers: int) -> tuple[int, int]:
     """Refuse a budget above :data:`~dynmanip._validation.MAX_BUDGET` rollouts or more than
-    :data:`~dynmanip._validation.MAX_WORKERS` processes, saying the limit and why."""
-    check_count("budget", budget, maximum=MAX_BUDGET, why="about 36 hours of rollouts on one core")
-    check_count("workers", workers, maximum=MAX_WORKERS, why="processes on this machine")
+    :data:`~dynmanip._validation.MAX_WORKERS` processes, saying the limit and why; returns
+    both as ints (2.7, "5" and inf are refused, not truncated)."""
+    return (
+        check_count(
+            "budget", budget, maximum=MAX_BUDGET, why="about 36 hours of rollouts on one core"
+        ),
+        check_count("workers", workers, maximum=MAX_WORKERS, why="processes on this machine"),
+    )
 
 
 def _checked(method, budget, workers, sigma, popsize, d: int) -> tuple[int, int, int]:
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
-    budget, workers = int(budget), int(workers)
-    if budget < 1:
-        raise ValueError(f"budget must be a positive number of rollouts, got {budget}")
-    if workers < 1:
-        raise ValueError(f"workers must be at least 1, got {workers}")
-    check_search_size(budget, workers)
+    budget, workers = check_search_size(budget, workers)
     if not (math.isfinite(sigma) and sigma > 0):
         raise ValueError(f"sigma must be positive, got {sigma!r}")
-    lam = int(popsize) if popsize is not None else 4 + int(3 * math.log(d))
-    if lam < 2:
-        raise ValueError(f"popsize must be at least 2, got {popsize}")
-    check_count("popsize", lam, minimum=2, maximum=MAX_BUDGET, why="rollouts per generation")
+    lam = popsize if popsize is not None else 4 + int(3 * math.log(d))
+    lam = check_count("popsize", lam, minimum=2, maximum=MAX_BUDGET, why="rollouts per generation")
     return budget, workers, lam
 
 

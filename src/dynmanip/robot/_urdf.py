@@ -48,7 +48,8 @@ a point mass written with round-off in its products of inertia is a point mass."
 MAX_URDF_BYTES = 64 * 2**20
 """Largest URDF file read (64 MiB): real arms are a few hundred kB."""
 
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+# ASCII digits only: str.isdigit digits such as "２" pass float() but not urdfdom
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 _SUPPORTED = {"revolute", "prismatic", "continuous", "fixed"}
 _BASE_JOINTS = {"floating", "planar"}
 
@@ -97,7 +98,8 @@ def _numbers(element: ET.Element, attribute: str, count: int, where: str) -> lis
     text = element.get(attribute)
     if text is None:
         return None
-    fields = text.split()
+    # urdfdom drops an <inertial> whose mass reads "2.5 ": one number means no spaces at all
+    fields = text.split() if count > 1 else [text]
     if len(fields) != count or not all(_NUMBER.fullmatch(f) for f in fields):
         expected = "a number" if count == 1 else f"{count} numbers"
         raise RobotModelError(

@@ -106,6 +106,20 @@ def _one_line(check: dict) -> str:
     return note.split(".  ")[0].rstrip(".") + "." if note else "no reason recorded."
 
 
+def _summary(path: Path) -> dict:
+    """A case's summary.json, written by an earlier run into the same folder; checked."""
+    try:
+        summary = json.loads(path.read_text(encoding="utf-8"))
+    except (ValueError, UnicodeDecodeError) as exc:  # JSONDecodeError is a ValueError
+        raise ValueError(
+            f"{path} is not a case summary (not JSON: {exc}); rerun that case"
+        ) from None
+    checks = summary.get("checks", []) if isinstance(summary, dict) else None
+    if not isinstance(checks, list) or not all(isinstance(k, dict) for k in checks):
+        raise ValueError(f"{path} is not a case summary (no list of checks); rerun that case")
+    return summary
+
+
 def write_index(out: str | Path) -> list[str]:
     """Write ``OUT/report.md`` and ``OUT/summary.json`` for every case present in ``OUT``.
 
@@ -122,7 +136,7 @@ def write_index(out: str | Path) -> list[str]:
     out = Path(out)
     present = present_cases(out)
     sections = {c: (out / c / "report.md").read_text() for c in present}
-    summaries = {c: json.loads((out / c / "summary.json").read_text()) for c in present}
+    summaries = {c: _summary(out / c / "summary.json") for c in present}
     lines = [
         REPORT_TITLE,
         "",
