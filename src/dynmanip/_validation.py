@@ -28,7 +28,6 @@ __all__ = [
     "check_torque_limits",
     "check_direction",
     "check_mass_matrix",
-    "check_positive_int",
     "check_number",
     "check_fraction",
     "parse_number",
@@ -104,7 +103,7 @@ def as_real_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
     if kind == "O" and all(
         isinstance(v, numbers.Real) and not isinstance(v, bool | np.bool_) for v in arr.flat
     ):
-        kind = "f"  # Fractions, Decimals, sympy Floats: real numbers in Python objects
+        kind = "f"  # Fractions, sympy Floats: real numbers in Python objects
     if kind == "c":
         raise ValueError(f"{name} must be real, got complex numbers")
     if kind not in "iuf":
@@ -302,21 +301,6 @@ def check_mass_matrix(M: NDArray[np.float64]) -> NDArray[np.float64]:
             "without mass or inertia"
         )
     raise StateError(reason, state=i, states=len(stack))
-
-
-def check_positive_int(name: str, value, *, maximum: int | None = None) -> int:
-    """Return ``value`` as a positive ``int``; reject booleans, fractions, values > ``maximum``."""
-    if isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    try:
-        as_int = int(value)
-    except (TypeError, ValueError, OverflowError):
-        raise ValueError(f"{name} must be a positive integer, got {value!r}") from None
-    if as_int != value or as_int < 1:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    if maximum is not None and as_int > maximum:
-        raise ValueError(f"{name} must be at most {maximum}, got {as_int}")
-    return as_int
 
 
 def check_number(

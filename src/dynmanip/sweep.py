@@ -378,7 +378,7 @@ def _on_cluster(client, robot, spec, edges, worst, total, progress, timeout):
         raise ClusterError(
             f"the Dask scheduler {address} has no worker that answers"
             + (f" within {timeout:g} s" if timeout is not None else "")
-            + f" ({_reason(exc)})"
+            + f" ({describe_failure(exc)})"
         ) from None
     pending: deque = deque()
     submitted = 0
@@ -393,7 +393,8 @@ def _on_cluster(client, robot, spec, edges, worst, total, progress, timeout):
             stats = _result(client, fut, timeout, address)
         except (CancelledError, KilledWorker, OSError) as exc:
             raise ClusterError(
-                f"the Dask cluster at {address} lost block {b} of {spec.n_blocks} ({_reason(exc)})"
+                f"the Dask cluster at {address} lost block {b} of {spec.n_blocks} "
+                f"({describe_failure(exc)})"
             ) from None
         total = total.merge(stats, worst)
         if progress is not None:
@@ -412,7 +413,7 @@ def _result(client, fut, timeout, address: str) -> SweepStats:
             except (TimeoutError, OSError) as exc:
                 raise ClusterError(
                     f"no answer from the Dask scheduler {address} within {timeout:g} s "
-                    f"({_reason(exc)})"
+                    f"({describe_failure(exc)})"
                 ) from None
             if not workers:
                 raise ClusterError(
@@ -420,7 +421,8 @@ def _result(client, fut, timeout, address: str) -> SweepStats:
                 ) from None
 
 
-def _reason(exc: BaseException) -> str:
+def describe_failure(exc: BaseException) -> str:
+    """An exception as one line of at most 120 characters (for a cluster's failures)."""
     text = " ".join(str(exc).split()) or type(exc).__name__
     return text if len(text) <= 120 else text[:120] + "..."
 

@@ -11,7 +11,14 @@ import sys
 import threading
 from pathlib import Path
 
-from ._common import CLIError, add_robot_arguments, option_names, robot_from_args, vector_arg
+from ._common import (
+    CLIError,
+    add_robot_arguments,
+    count_arg,
+    option_names,
+    robot_from_args,
+    vector_arg,
+)
 
 __all__ = ["register", "run"]
 
@@ -41,7 +48,10 @@ def register(sub) -> None:
         help="address to bind (default 127.0.0.1; any other is reachable without a password)",
     )
     parser.add_argument(
-        "--port", type=int, default=8080, help="port (default 8080; 0 picks a free one)"
+        "--port",
+        type=count_arg("--port"),
+        default=8080,
+        help="port (default 8080; 0 picks a free one)",
     )
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser")
     parser.add_argument(

@@ -146,6 +146,8 @@ def _dask(args, timeout: float) -> Iterator[Any]:
 
     Every connection Dask opens meanwhile times out after ``timeout``.
     """
+    from ..sweep import describe_failure
+
     dask, LocalCluster = _import_dask()
     seconds = f"{timeout:g}s"
     with contextlib.ExitStack() as stack:
@@ -157,7 +159,7 @@ def _dask(args, timeout: float) -> Iterator[Any]:
             except TimeoutError:
                 raise CLIError(f"no answer from {where} within {timeout:g} s (--timeout)") from None
             except OSError as exc:
-                raise CLIError(f"cannot reach {where}: {_reason(exc)}") from None
+                raise CLIError(f"cannot reach {where}: {describe_failure(exc)}") from None
             except MemoryError:  # Dask read another service's greeting as a frame length
                 raise CLIError(f"{args.scheduler} does not speak Dask's protocol") from None
             except ValueError as exc:  # a malformed address
@@ -182,7 +184,7 @@ def _dask(args, timeout: float) -> Iterator[Any]:
             try:
                 client = _connect(cluster.scheduler_address, timeout)
             except (OSError, TimeoutError) as exc:
-                raise CLIError(f"cannot start {where}: {_reason(exc)}") from None
+                raise CLIError(f"cannot start {where}: {describe_failure(exc)}") from None
         stack.callback(_close, client, timeout)
         yield client
 
@@ -190,11 +192,6 @@ def _dask(args, timeout: float) -> Iterator[Any]:
 def _close(obj, timeout: float) -> None:
     with contextlib.suppress(Exception):
         obj.close(timeout=timeout)
-
-
-def _reason(exc: BaseException) -> str:
-    text = " ".join(str(exc).split()) or type(exc).__name__
-    return text if len(text) <= 120 else text[:120] + "..."
 
 
 def run(args: argparse.Namespace) -> int:
