@@ -176,7 +176,7 @@ def relink(text: str, prefix: str) -> str:
 def portable_command(command: str) -> str:
     """A recorded command line without the recording machine's folders.
 
-    Absolute paths become their last component (``--out /work/x/seed3`` ->
+    Absolute paths become their last component (``--out <absolute>/seed3`` ->
     ``--out seed3``): the report says what was run, not where.
     """
     return " ".join(

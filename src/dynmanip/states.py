@@ -26,7 +26,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import MAX_LINE_CHARS, MAX_STEPS, check_matrix, check_vector, parse_number
+from ._grammar import parse_number
+from ._validation import MAX_LINE_CHARS, MAX_STEPS, check_matrix, check_vector
 
 __all__ = ["States", "StatesFileError", "analyze_along"]
 
@@ -108,7 +109,7 @@ class States:
         which also holds torques and energies).
 
         Columns may come in any order; every cell must be a finite number of
-        the package's one number grammar (:func:`~dynmanip._validation.parse_number`:
+        the package's one number grammar (:func:`~dynmanip._grammar.parse_number`:
         decimal literals and multiples of pi, not ``1_0``); a leading
         byte-order mark is ignored.  Without qd columns the velocities are
         ``np.gradient(q, t, axis=0)`` (second-order central differences

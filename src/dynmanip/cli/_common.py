@@ -43,11 +43,11 @@ def parse_vector(text: str, name: str | None = "vector") -> np.ndarray:
     """Parse ``"1.5,-0.2, 3"`` (commas and/or spaces) into a finite float vector.
 
     Each entry follows the package's one number grammar
-    (:func:`dynmanip._validation.parse_number`, shared with the CSV reader):
+    (:func:`dynmanip._grammar.parse_number`, shared with the CSV reader):
     decimal literals and multiples of pi such as ``pi/2`` or ``-pi/2``.
     Error messages start with ``name:`` unless ``name`` is None.
     """
-    from .._validation import parse_number
+    from .._grammar import parse_number
 
     where = f"{name}: " if name else ""
     shown = text if len(text) <= 80 else text[:80] + "..."
@@ -84,7 +84,7 @@ def number_arg(name: str):
     ``inf`` and ``nan`` pass, so that the option's own check names its range
     (``--speed must be a finite non-negative number ...``).
     """
-    from .._validation import parse_number
+    from .._grammar import parse_number
 
     def convert(text: str) -> float:
         try:
@@ -98,7 +98,7 @@ def number_arg(name: str):
 
 def count_arg(name: str):
     """An argparse ``type=`` for a whole number (``800``, ``-1``, ``1e6``; not ``1_0``, ``2.5``)."""
-    from .._validation import parse_count
+    from .._grammar import parse_count
 
     def convert(text: str) -> int:
         try:

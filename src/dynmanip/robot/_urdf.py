@@ -30,11 +30,12 @@ robot section; in short:
 from __future__ import annotations
 
 import os
-import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
 import numpy as np
+
+from .._grammar import is_decimal
 
 __all__ = ["RobotModelError", "UrdfDescription", "read_urdf", "INERTIA_TOLERANCE"]
 
@@ -48,8 +49,7 @@ a point mass written with round-off in its products of inertia is a point mass."
 MAX_URDF_BYTES = 64 * 2**20
 """Largest URDF file read (64 MiB): real arms are a few hundred kB."""
 
-# ASCII digits only: str.isdigit digits such as "２" pass float() but not urdfdom
-_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+
 _SUPPORTED = {"revolute", "prismatic", "continuous", "fixed"}
 _BASE_JOINTS = {"floating", "planar"}
 
@@ -100,7 +100,7 @@ def _numbers(element: ET.Element, attribute: str, count: int, where: str) -> lis
         return None
     # urdfdom drops an <inertial> whose mass reads "2.5 ": one number means no spaces at all
     fields = text.split() if count > 1 else [text]
-    if len(fields) != count or not all(_NUMBER.fullmatch(f) for f in fields):
+    if len(fields) != count or not all(is_decimal(f) for f in fields):
         expected = "a number" if count == 1 else f"{count} numbers"
         raise RobotModelError(
             f"{where}: <{element.tag} {attribute}={text!r}> is not {expected} "
