@@ -691,3 +691,20 @@ def test_a_corrupt_case_in_the_output_folder_is_named(tmp_path, capsys):
     code = main(["reproduce", "case-a", "--out", str(tmp_path / "R")])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "case-b/summary.json" in err, err
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "message"),
+    [
+        ("seed", math.inf, "seed must be an integer >= 0"),
+        ("seed", float("nan"), "seed must be an integer >= 0"),
+        ("chunks_per_block", math.inf, "chunks_per_block must be a positive integer"),
+        ("chunks_per_block", 2.5, "chunks_per_block must be a positive integer"),
+    ],
+)
+def test_sweep_counts_are_checked_not_truncated(option, value, message):
+    # Before: int(inf) escaped as an OverflowError, and nan was not named.
+    from dynmanip.sweep import sweep
+
+    with pytest.raises(ValueError, match=message):
+        sweep(chiacchio3(), samples=10, **{option: value})

@@ -28,6 +28,7 @@ __all__ = [
     "check_direction",
     "check_mass_matrix",
     "check_number",
+    "format_count",
     "check_fraction",
     "check_count",
     "check_steps",
@@ -407,6 +408,16 @@ def check_timeout(name: str, value) -> float:
     return seconds
 
 
+def format_count(value: int) -> str:
+    """A whole number for a message: ``1,000`` below 1e15, ``1e+30``, or ``about 1e400``
+    beyond a float (an ``int`` may be, and formatting it as a float would overflow)."""
+    if value < 10**15:
+        return f"{value:,}"
+    if value < 10**300:
+        return f"{value:.3g}"
+    return f"about 1e{len(str(value)) - 1}"
+
+
 def check_count(name: str, value, *, maximum: int, why: str = "", minimum: int = 1) -> int:
     """Return ``value`` as an ``int`` in ``[minimum, maximum]``; the message says the limit and why.
 
@@ -440,12 +451,7 @@ def check_count(name: str, value, *, maximum: int, why: str = "", minimum: int =
         raise ValueError(f"{name} must be {kind}, got {value!r}")
     if as_int > maximum:
         reason = f" ({why})" if why else ""
-        if as_int < 10**15:
-            shown = f"{as_int:,}"
-        elif as_int < 10**300:
-            shown = f"{as_int:.3g}"
-        else:  # beyond a float: only its order of magnitude
-            shown = f"about 1e{len(str(as_int)) - 1}"
+        shown = format_count(as_int)
         raise ValueError(f"{name} must be at most {maximum:,}{reason}, got {shown}")
     return as_int
 

@@ -38,6 +38,7 @@ __all__ = [
     "ACCELERATION_RANGE",
     "out_of_range",
     "range_problem",
+    "range_failure",
     "margin_batch",
     "directional_batch",
 ]
@@ -125,6 +126,24 @@ def range_problem(
     return f"the centre of the acceleration polytope reaches {peak(center)} m/s^2 ({limit})"
 
 
+def range_failure(
+    gens: NDArray[np.float64],
+    center: NDArray[np.float64],
+    x_vel: NDArray[np.float64] | None = None,
+    x_grav: NDArray[np.float64] | None = None,
+) -> tuple[int, str] | None:
+    """The first polytope of a stack out of range and why (:func:`range_problem`), or None.
+
+    ``gens (N, m, n)``, ``center (N, m)``; ``x_vel``, ``x_grav (N, m)`` when known.
+    """
+    bad = out_of_range(gens, center)
+    if not bad.any():
+        return None
+    i = int(np.flatnonzero(bad)[0])
+    parts = [None if a is None else a[i] for a in (x_vel, x_grav)]
+    return i, range_problem(gens[i], center[i], *parts)
+
+
 def polytope_generators(
     JMinv: NDArray[np.float64],
     tau_min: NDArray[np.float64],
@@ -160,11 +179,11 @@ def checked_polytope_generators(
     """
     with np.errstate(over="ignore", invalid="ignore"):
         gens, center = polytope_generators(JMinv, tau_min, tau_max, x_bias)
-    bad = out_of_range(gens.reshape((-1, *gens.shape[-2:])), center.reshape(-1, center.shape[-1]))
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        g, c = gens.reshape((-1, *gens.shape[-2:]))[i], center.reshape(-1, center.shape[-1])[i]
-        raise ValueError(range_problem(g, c))
+    failure = range_failure(
+        gens.reshape((-1, *gens.shape[-2:])), center.reshape(-1, center.shape[-1])
+    )
+    if failure is not None:
+        raise ValueError(failure[1])
     return gens, center
 
 

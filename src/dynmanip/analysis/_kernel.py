@@ -33,9 +33,8 @@ from .._validation import StateError, check_mass_matrix
 from ..capability import (
     directional_batch,
     margin_batch,
-    out_of_range,
     polytope_generators,
-    range_problem,
+    range_failure,
 )
 from ..dynamics import (
     BatchTerms,
@@ -133,12 +132,10 @@ def evaluate(
         x_grav = gravity_bias_from_map(JMinv, terms.G)
         x_bias = x_vel + x_grav
         gens, center = polytope_generators(JMinv, tau_min, tau_max, x_bias)
-    bad = out_of_range(gens, center)
-    if bad.any():  # the diagnosis only on failure
+    failure = range_failure(gens, center, x_vel, x_grav)
+    if failure is not None:  # the diagnosis only on failure
         check_terms(terms)  # non-finite terms are named as such
-        i = int(np.flatnonzero(bad)[0])
-        reason = range_problem(gens[i], center[i], x_vel[i], x_grav[i])
-        raise StateError(reason, state=i, states=len(gens))
+        raise StateError(failure[1], state=failure[0], states=len(gens))
     N, m, n = gens.shape
     if N:
         U, s = _linalg.svd(gens)[:2]

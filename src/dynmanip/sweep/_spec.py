@@ -14,12 +14,16 @@ from .._validation import (
     check_count,
     check_direction,
     check_number,
+    format_count,
 )
 from ..analysis import DEFAULT_CHUNK_SIZE
 
 __all__ = ["SweepSpec", "sweep_spec"]
 
 _STATES_WHY = "about a week of computing on one core"
+
+MAX_SEED = 2**128 - 1
+"""Largest sweep seed: numpy's SeedSequence takes any integer, a message should not."""
 
 
 @dataclass(frozen=True)
@@ -114,24 +118,21 @@ def sweep_spec(
     if grid is not None:
         grid = check_count("grid", grid, maximum=MAX_SWEEP_STATES)
         if grid**robot.n > MAX_SWEEP_STATES:
-            states = grid**robot.n  # an int: may be far beyond a float
-            shown = f"{states:.3g}" if states < 1e300 else f"about 1e{len(str(states)) - 1}"
             raise ValueError(
                 f"grid must give at most {MAX_SWEEP_STATES:.0e} states ({_STATES_WHY}), got "
-                f"{grid}^{robot.n} = {shown}; use samples="
+                f"{grid}^{robot.n} = {format_count(grid**robot.n)}; use samples="
             )
     if samples is not None:
         samples = check_count("samples", samples, maximum=MAX_SWEEP_STATES, why=_STATES_WHY)
     speed = check_number("speed", speed, minimum=0, unit="rad/s")
-    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
-        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    # check_count, not int(): int(inf) would escape as an OverflowError
+    seed = check_count("seed", seed, minimum=0, maximum=MAX_SEED, why="a 128-bit seed")
     chunk_size = check_count(
         "chunk_size", chunk_size, maximum=MAX_CHUNK_SIZE, why="about 10 kB of memory per state"
     )
-    if isinstance(chunks_per_block, bool) or int(chunks_per_block) != chunks_per_block:
-        raise ValueError(f"chunks_per_block must be a positive integer, got {chunks_per_block!r}")
-    if chunks_per_block < 1:
-        raise ValueError(f"chunks_per_block must be a positive integer, got {chunks_per_block!r}")
+    chunks_per_block = check_count(
+        "chunks_per_block", chunks_per_block, maximum=MAX_SWEEP_STATES, why=_STATES_WHY
+    )
     d = None if direction is None else tuple(check_direction("direction", direction, robot.n))
     lo = np.where(np.isfinite(robot.q_min), robot.q_min, -np.pi)
     hi = np.where(np.isfinite(robot.q_max), robot.q_max, np.pi)
