@@ -15,6 +15,7 @@ KEYS = {
     "robot", "q", "qd", "M", "C", "G", "J", "jdot_qdot", "x_vel", "x_grav", "x_bias",
     "polytope", "ellipsoid", "ellipsoid_gravity_only", "radius", "margin",
 }  # fmt: skip
+ADDED_KEYS = {"task_axes", "task_scale"}  # issue 11: the task components and r*'s weights
 
 
 def run_cli(capsys, *args):
@@ -30,8 +31,11 @@ def test_analyze_json_has_exactly_the_contract_keys(capsys):
     )  # fmt: skip
     assert code == 0 and err == ""
     data = json.loads(out)
-    assert set(data) == KEYS
-    assert set(data["polytope"]) == {"vertices", "normals", "offsets", "centroid"}
+    assert set(data) == KEYS | ADDED_KEYS
+    assert set(data["polytope"]) == {
+        "vertices", "normals", "offsets", "centroid", "vertices_enumerated",
+    }  # fmt: skip
+    assert data["task_axes"] == ["x", "y"] and data["task_scale"] is None
     assert set(data["ellipsoid"]) == {"center", "axes", "radii"}
     np.testing.assert_allclose(data["x_vel"], [1.072, 3.697], atol=5e-4)
     axes = np.array(data["ellipsoid"]["axes"])
@@ -96,7 +100,10 @@ def test_analyze_urdf_in_3d(capsys, data_dir):
         (["--q", "1,,2"], "empty entry"),
         (["--q", "1_0,0,0"], "not a number"),
         (["--q", ""], "expected comma-separated numbers"),
-        (["--q", "1,2,3", "--axes", "z"], "--axes applies to --urdf"),
+        (["--q", "1,2,3", "--axes", "x,w"], "unknown component 'w'"),
+        (["--q", "1,2,3", "--axes", "x,x"], "must not repeat"),
+        (["--q", "1,2,3", "--axes", "x,y,rz", "--task-scale", "1,1"], "--task-scale must have 3"),
+        (["--q", "1,2,3", "--axes", "x,y", "--task-scale", "1,0"], "must be positive"),
         (["--q", "1,2,3", "--robot", ""], "--robot needs a name"),
         (["--q", "1,2,3", "--qd", "1e200,0,0"], "qd is too large"),
     ],

@@ -7,7 +7,7 @@ polytope's vertices and the kinematic ellipsoid), ``analyze_batch`` chunks of
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,7 +27,8 @@ from .._validation import (
 from ..capability import AccelerationPolytope, empirical_beta
 from ..dynamics import BatchTerms, DynamicsTerms
 from ..ellipsoid import Ellipsoid
-from ..robot import torque_limits
+from ..robot import RadiusUnits, radius_units, require_radius, torque_limits
+from ..robot._pinocchio import check_task_scale
 from ._kernel import Evaluation, evaluate, states_per_call
 from ._results import BatchAnalysis, CapabilityAnalysis, DirectionalCapability
 
@@ -59,7 +60,21 @@ def _as_terms(terms: DynamicsTerms | BatchTerms) -> BatchTerms:
     return BatchTerms(**values)
 
 
-def _single(result: Evaluation, terms: DynamicsTerms, robot: str, d) -> CapabilityAnalysis:
+_EUCLIDEAN = RadiusUnits(None, None)
+
+
+def _evaluate(terms: BatchTerms, lo, hi, d, units: RadiusUnits) -> Evaluation:
+    return evaluate(terms, lo, hi, d, task_scale=units.scale, radius=units.undefined is None)
+
+
+def _single(
+    result: Evaluation,
+    terms: DynamicsTerms,
+    robot: str,
+    d,
+    units: RadiusUnits = _EUCLIDEAN,
+    task_axes: tuple[str, ...] = (),
+) -> CapabilityAnalysis:
     """Row 0 of an evaluation as a :class:`CapabilityAnalysis`."""
     P = result.polytopes.item(0, AccelerationPolytope)
     axes, radii = result.ellipsoid_axes[0], result.ellipsoid_radii[0]
@@ -80,9 +95,13 @@ def _single(result: Evaluation, terms: DynamicsTerms, robot: str, d) -> Capabili
         ellipsoid=build(Ellipsoid, center=P.center, axes=axes, radii=radii),
         # centred like the polytope without the velocity bias: x_grav + J M^-1 (lo + hi) / 2
         ellipsoid_gravity_only=build(Ellipsoid, center=P.center - x_vel, axes=axes, radii=radii),
-        radius=max(0.0, margin) + 0.0,  # = acceleration_radius(polytope); no -0.0
+        # = acceleration_radius(polytope); + 0.0: no -0.0; NaN (undefined) stays NaN
+        radius=margin if np.isnan(margin) else max(0.0, margin) + 0.0,
         margin=margin,
         directional=directional,
+        task_axes=tuple(task_axes),
+        task_scale=units.scale,
+        radius_undefined=units.undefined,
     )
 
 
@@ -93,6 +112,8 @@ def analyze_terms(
     tau_max: ArrayLike,
     direction: ArrayLike | None = None,
     robot: str = "",
+    task_scale: ArrayLike | None = None,
+    task_axes: Sequence[str] = (),
 ) -> CapabilityAnalysis:
     """The capability analysis from precomputed dynamics terms (plain arrays).
 
@@ -105,13 +126,19 @@ def analyze_terms(
         Direction for the directional capability.
     robot : str
         Name recorded in the result.
+    task_scale : (m,) array_like, optional
+        Positive weights under which r* and the margin are measured
+        (:attr:`~dynmanip.robot.Robot.task_scale`); Euclidean by default.
+    task_axes : sequence of str, optional
+        Names of the task components, recorded in the result.
     """
     stack = _as_terms(terms)
     n, m = stack.M.shape[-1], stack.J.shape[-2] if stack.J.ndim == 3 else 0
     lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
     d = None if direction is None else check_direction("direction", direction, m)
-    result = evaluate(stack, lo, hi, d)
-    return _single(result, stack[0], robot, d)
+    units = RadiusUnits(check_task_scale(task_scale, m), None)
+    result = _evaluate(stack, lo, hi, d, units)
+    return _single(result, stack[0], robot, d, units, tuple(task_axes))
 
 
 def analyze(
@@ -144,9 +171,10 @@ def analyze(
     qd = np.zeros(robot.n) if qd is None else check_joint_vector("qd", qd, robot)
     d = None if direction is None else check_direction("direction", direction, robot.m)
     lo, hi = torque_limits(robot)
+    units = radius_units(robot)
     terms = robot.batch_terms(q[None], qd[None], check_input=False)
-    result = evaluate(terms, lo, hi, d)
-    return _single(result, terms[0], robot.name, d)
+    result = _evaluate(terms, lo, hi, d, units)
+    return _single(result, terms[0], robot.name, d, units, robot.task_axes)
 
 
 def analyze_terms_batch(
@@ -158,6 +186,7 @@ def analyze_terms_batch(
     robot: str = "",
     facets: bool = True,
     polytopes: bool = False,
+    task_scale: ArrayLike | None = None,
 ) -> BatchAnalysis:
     """The batched analysis from precomputed dynamics terms (plain arrays, one chunk).
 
@@ -174,19 +203,29 @@ def analyze_terms_batch(
         Keep the packed facets.
     polytopes : bool, default False
         Keep the polytopes (a :class:`~dynmanip.zonotope.ZonotopeBatch`).
+    task_scale : (m,) array_like, optional
+        As for :func:`analyze_terms`.
     """
     stack = _as_terms(terms)
     n = stack.M.shape[-1]
     m = stack.J.shape[-2] if stack.J.ndim == 3 else 0
     lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
     d = None if direction is None else check_direction("direction", direction, m)
-    return _batch(stack, lo, hi, d, robot, facets, polytopes)
+    units = RadiusUnits(check_task_scale(task_scale, m), None)
+    return _batch(stack, lo, hi, d, robot, facets, polytopes, units)
 
 
 def _batch(
-    terms: BatchTerms, lo, hi, d, robot: str, facets: bool, polytopes: bool = False
+    terms: BatchTerms,
+    lo,
+    hi,
+    d,
+    robot: str,
+    facets: bool,
+    polytopes: bool = False,
+    units: RadiusUnits = _EUCLIDEAN,
 ) -> BatchAnalysis:
-    r = evaluate(terms, lo, hi, d)
+    r = _evaluate(terms, lo, hi, d, units)
     P = r.polytopes
     return build(
         BatchAnalysis,
@@ -210,6 +249,7 @@ def _batch(
         offsets=P.offsets if facets else None,
         generic=P.generic,
         polytopes=P if polytopes else None,
+        radius_undefined=units.undefined,
     )
 
 
@@ -244,12 +284,13 @@ def iter_analyze_batch(
     )
     d = None if direction is None else check_direction("direction", direction, robot.m)
     lo, hi = torque_limits(robot)
+    units = radius_units(robot)
     chunk_size = min(chunk_size, states_per_call(robot.m, robot.n))  # many joints: many facets
     for start in range(0, Q.shape[0], chunk_size):
         stop = min(start + chunk_size, Q.shape[0])
         terms = robot.batch_terms(Q[start:stop], QD[start:stop], check_input=False)
         try:
-            part = _batch(terms, lo, hi, d, robot.name, facets, polytopes)
+            part = _batch(terms, lo, hi, d, robot.name, facets, polytopes, units)
         except StateError as exc:  # name the state by its row of Q, not of the chunk
             raise exc.shifted(start, Q.shape[0]) from None
         yield start, part
@@ -314,7 +355,8 @@ def analyze_batch(
     if not parts:  # N = 0
         d = None if direction is None else check_direction("direction", direction, robot.m)
         terms = robot.batch_terms(Q, QD)
-        return _batch(terms, *torque_limits(robot), d, robot.name, facets, polytopes)
+        lo, hi = torque_limits(robot)
+        return _batch(terms, lo, hi, d, robot.name, facets, polytopes, radius_units(robot))
     return BatchAnalysis.concatenate(parts)
 
 
@@ -381,6 +423,7 @@ def velocity_sweep(robot, q: ArrayLike, qd_direction: ArrayLike, omega: ArrayLik
     >>> round(s.beta, 2)
     1.28
     """
+    require_radius(robot, "velocity_sweep")
     q = check_vector("q", q, robot.n)
     direction = check_vector("qd_direction", qd_direction, robot.n)
     if not np.any(direction):

@@ -73,7 +73,8 @@ class Evaluation(NamedTuple):
     ellipsoid_radii : (N, m) ndarray
         The weighted dynamic manipulability ellipsoids (centred on the polytope centre).
     margin : (N,) ndarray
-        Signed margin of zero acceleration.
+        Signed margin of zero acceleration (weighted by ``task_scale``; NaN
+        where undefined).
     directional : (N,) ndarray or None
         Largest acceleration along the direction; NaN where the line misses.
     """
@@ -95,6 +96,8 @@ def evaluate(
     direction: NDArray[np.float64] | None = None,
     *,
     vertices: bool = False,
+    task_scale: NDArray[np.float64] | None = None,
+    radius: bool = True,
 ) -> Evaluation:
     """The capability analysis of a stack of states from their dynamics terms.
 
@@ -108,6 +111,13 @@ def evaluate(
         Validated unit direction for the directional capability.
     vertices : bool
         Also enumerate the polytopes' vertices (and facet polygons in 3-D).
+    task_scale : (m,) ndarray, optional
+        Validated positive weights: the margin (and r*) are measured on the
+        polytope scaled by them, ``{task_scale * a : a in P}``; everything
+        else stays in the task's own units.
+    radius : bool, default True
+        False when the margin is undefined (a mixed-unit task without
+        weights): it is NaN.
 
     Returns
     -------
@@ -143,7 +153,13 @@ def evaluate(
         U, s = np.zeros((0, m, m)), np.zeros((0, min(m, n)))
     axes, radii = principal_axes(U, s)
     polytopes = zonotope_batch(gens, center, vertices=vertices, svd=(U, s))
-    margin = margin_batch(polytopes)
+    if not radius:
+        margin = np.full(N, np.nan)
+    elif task_scale is not None:
+        weighted = zonotope_batch(gens * task_scale[:, None], center * task_scale)
+        margin = margin_batch(weighted)
+    else:
+        margin = margin_batch(polytopes)
     directional = None
     if direction is not None:
         directional = directional_batch(

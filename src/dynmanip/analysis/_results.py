@@ -60,11 +60,22 @@ class CapabilityAnalysis:
     kinematic_ellipsoid : Ellipsoid
         ``{J qd : |qd| <= 1}`` (computed when first asked for).
     radius : float
-        Acceleration radius r* at this state.
+        Acceleration radius r* at this state; NaN where it is undefined (see
+        ``radius_undefined``).
     margin : float
-        Signed distance from zero acceleration to the polytope boundary.
+        Signed distance from zero acceleration to the polytope boundary
+        (measured under ``task_scale``; NaN where undefined).
     directional : DirectionalCapability or None
         Present when a direction was asked for.
+    task_axes : tuple of str
+        Names of the task components (``robot.task_axes``; empty for plain
+        arrays).
+    task_scale : (m,) ndarray or None
+        The weights r* and the margin were measured under (None: the task's
+        own units).
+    radius_undefined : str or None
+        Why r* and the margin are NaN (a task mixing m/s^2 and rad/s^2
+        without ``task_scale``); None when they are defined.
     """
 
     robot: str
@@ -78,6 +89,9 @@ class CapabilityAnalysis:
     radius: float
     margin: float
     directional: DirectionalCapability | None = None
+    task_axes: tuple[str, ...] = ()
+    task_scale: NDArray[np.float64] | None = None
+    radius_undefined: str | None = None
 
     def __repr__(self) -> str:
         p = self.polytope
@@ -100,9 +114,21 @@ class CapabilityAnalysis:
         """The kinematic manipulability ellipsoid ``{J qd : |qd| <= 1}``."""
         return kinematic_ellipsoid(self.terms.J)
 
-    def to_dict(self) -> dict:
-        """The JSON form printed by ``dynmanip analyze --json`` (nested lists, SI units)."""
+    def to_dict(self, *, vertices: bool | None = None) -> dict:
+        """The JSON form printed by ``dynmanip analyze --json`` (nested lists, SI units).
+
+        Parameters
+        ----------
+        vertices : bool, optional
+            Include the polytope's vertices; by default only for m <= 3 (a
+            6-D polytope of a 7-joint arm has hundreds), otherwise
+            ``polytope.vertices`` is null and ``polytope.vertices_enumerated``
+            false.  r* and the margin are null where undefined, with the
+            reason in ``radius_undefined``.
+        """
         t = self.terms
+        m = self.x_bias.shape[0]
+        with_vertices = m <= 3 if vertices is None else bool(vertices)
 
         def ell(e: Ellipsoid) -> dict:
             return {"center": e.center.tolist(), "axes": e.axes.tolist(), "radii": e.radii.tolist()}
@@ -119,17 +145,22 @@ class CapabilityAnalysis:
             "x_vel": self.x_vel.tolist(),
             "x_grav": self.x_grav.tolist(),
             "x_bias": self.x_bias.tolist(),
+            "task_axes": list(self.task_axes),
+            "task_scale": None if self.task_scale is None else self.task_scale.tolist(),
             "polytope": {
-                "vertices": self.polytope.vertices.tolist(),
+                "vertices": self.polytope.vertices.tolist() if with_vertices else None,
+                "vertices_enumerated": with_vertices,
                 "normals": self.polytope.normals.tolist(),
                 "offsets": self.polytope.offsets.tolist(),
                 "centroid": self.polytope.centroid.tolist(),
             },
             "ellipsoid": ell(self.ellipsoid),
             "ellipsoid_gravity_only": ell(self.ellipsoid_gravity_only),
-            "radius": self.radius,
-            "margin": self.margin,
+            "radius": None if np.isnan(self.radius) else self.radius,
+            "margin": None if np.isnan(self.margin) else self.margin,
         }
+        if self.radius_undefined is not None:
+            out["radius_undefined"] = self.radius_undefined
         if self.directional is not None:
             out["directional"] = {
                 "direction": self.directional.direction.tolist(),
@@ -189,6 +220,9 @@ class BatchAnalysis:
     polytopes : ZonotopeBatch or None
         The polytopes themselves (with ``polytopes=True``):
         ``polytopes.item(i, AccelerationPolytope)`` is state i's.
+    radius_undefined : str or None
+        Why ``radius`` and ``margin`` are NaN (a mixed-unit task without
+        weights); None when they are defined.
     """
 
     robot: str
@@ -211,6 +245,7 @@ class BatchAnalysis:
     offsets: NDArray[np.float64] | None
     generic: NDArray[np.bool_]
     polytopes: ZonotopeBatch | None = None
+    radius_undefined: str | None = None
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
@@ -218,7 +253,7 @@ class BatchAnalysis:
     def __repr__(self) -> str:
         N, n = self.q.shape
         spread = {}
-        if N:
+        if N and self.radius_undefined is None:
             lo, mid, hi = np.percentile(self.radius, [0, 50, 100])
             spread["radius"] = f"min {lo:.4g}, median {mid:.4g}, max {hi:.4g}"
         return summary_repr(
@@ -252,7 +287,7 @@ class BatchAnalysis:
                 raise ValueError(f"axis_names must have {m} entries, got {list(axis_names)}")
             axes = list(axis_names)
         else:
-            axes = "xyz"[:m] if m <= 3 else None
+            axes = "xyz"[:m] if m <= 3 else None  # robot.task_axes names them all
         for name in ("x", "x_vel", "x_grav", "x_bias"):
             arr = getattr(self, name)
             for j in range(arr.shape[1]):
@@ -277,7 +312,7 @@ class BatchAnalysis:
         values = {}
         for f in fields(cls):
             value = getattr(first, f.name)
-            if f.name in ("robot", "direction") or value is None:
+            if f.name in ("robot", "direction", "radius_undefined") or value is None:
                 values[f.name] = value
             elif f.name == "polytopes":
                 values[f.name] = ZonotopeBatch.concatenate([p.polytopes for p in parts])

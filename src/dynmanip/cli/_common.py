@@ -134,7 +134,21 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--urdf", default=None, help="path to a URDF file of a fixed-base arm")
     group.add_argument("--frame", default=None, help="end-effector frame of the URDF")
     group.add_argument(
-        "--axes", default="xyz", help="task-space axes of the URDF frame position (default: xyz)"
+        "--axes",
+        default=None,
+        metavar="AXES",
+        help="task components of the end-effector frame, comma-separated from "
+        "x,y,z (linear, m/s^2) and rx,ry,rz (angular, rad/s^2), in world axes; "
+        "compact 'xz' works for linear ones (default: xy for planar arms, xyz otherwise)",
+    )
+    group.add_argument(
+        "--task-scale",
+        type=vector_arg("--task-scale"),
+        default=None,
+        metavar="W",
+        help="positive weight per task component, comma-separated, under which r* and the "
+        "margin are measured; needed for r* on a task mixing linear and angular components "
+        "(e.g. 1,1,1,0.1,0.1,0.1 counts 1 rad/s^2 as 0.1 m/s^2)",
     )
     group.add_argument(
         "--lock",
@@ -185,7 +199,8 @@ def robot_from_args(args: argparse.Namespace):
         return Robot.from_urdf(
             args.urdf,
             args.frame,
-            axes=args.axes,
+            axes=args.axes or "xyz",
+            task_scale=args.task_scale,
             tau_limits=args.tau_limits,
             gravity=args.gravity,
             locked_joints=_joint_list(args.lock),
@@ -196,11 +211,15 @@ def robot_from_args(args: argparse.Namespace):
             raise CLIError(f"{option} applies to --urdf models")
     if args.allow_invalid_inertia:
         raise CLIError("--allow-invalid-inertia applies to --urdf models")
-    if args.axes != "xyz":
-        raise CLIError("--axes applies to --urdf models")
     if args.robot is not None and not args.robot.strip():
         raise CLIError("--robot needs a name; see 'dynmanip robots'")
-    robot = load_robot(args.robot or "chiacchio3", gravity=args.gravity, payload=args.payload)
+    robot = load_robot(
+        args.robot or "chiacchio3",
+        gravity=args.gravity,
+        payload=args.payload,
+        axes=args.axes,
+        task_scale=args.task_scale,
+    )
     if args.tau_limits is not None:
         robot = robot.with_limits(tau_limits=args.tau_limits)
     return robot

@@ -44,6 +44,12 @@ def register(sub) -> None:
         default=None,
         help="task-space direction for the directional capability, e.g. -1,0",
     )
+    parser.add_argument(
+        "--vertices",
+        action="store_true",
+        help="also enumerate the polytope's vertices for tasks of 4 to 6 components "
+        "(always done for 1 to 3)",
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run, options=option_names(parser))
 
@@ -53,17 +59,48 @@ def run(args: argparse.Namespace) -> int:
 
     robot = robot_from_args(args)
     result = analyze(robot, args.q, args.qd, direction=args.direction)
+    vertices = True if args.vertices else None
     if args.json:
-        dump_json(result.to_dict())
+        dump_json(result.to_dict(vertices=vertices))
     else:
-        print(format_analysis(result))
+        print(format_analysis(result, vertices=vertices))
     return 0
 
 
-def format_analysis(result) -> str:
-    """A readable multi-line table of a :class:`~dynmanip.analysis.CapabilityAnalysis`."""
+def task_units(task_axes) -> tuple[str, str]:
+    """(unit of the task accelerations, of the task positions), for labels."""
+    from ..robot import is_angular
+
+    angular = [is_angular(name) for name in task_axes]
+    if any(angular) and all(angular):
+        return "rad/s^2", "rad"
+    if any(angular):
+        return "m/s^2 | rad/s^2", "m | rad"
+    return "m/s^2", "m"
+
+
+def describe_task(task_axes) -> str:
+    """``x, y, z (m/s^2); rz (rad/s^2)``: the task components and their units."""
+    from ..robot import is_angular
+
+    linear = [a for a in task_axes if not is_angular(a)]
+    angular = [a for a in task_axes if is_angular(a)]
+    parts = [f"{', '.join(linear)} (m/s^2)"] if linear else []
+    parts += [f"{', '.join(angular)} (rad/s^2)"] if angular else []
+    return "; ".join(parts)
+
+
+def format_analysis(result, *, vertices: bool | None = None) -> str:
+    """A readable multi-line table of a :class:`~dynmanip.analysis.CapabilityAnalysis`.
+
+    ``vertices`` as for :meth:`~dynmanip.analysis.CapabilityAnalysis.to_dict`.
+    """
     t = result.terms
-    lines = [f"robot: {result.robot}", ""]
+    acc, pos = task_units(result.task_axes)
+    lines = [f"robot: {result.robot}"]
+    if result.task_axes:
+        lines.append(f"task: {describe_task(result.task_axes)}")
+    lines.append("")
 
     def block(label: str, value, unit: str = "") -> None:
         text = format_vector(value).splitlines()
@@ -73,38 +110,43 @@ def format_analysis(result) -> str:
 
     block("q", t.q, "rad")
     block("qd", t.qd, "rad/s")
-    block("x (end-effector)", t.x, "m")
+    block("x (end-effector)", t.x, pos)
     block("M", t.M, "kg m^2")
     block("C", t.C, "N m")
     block("G", t.G, "N m")
-    block("J", t.J, "m")
-    block("J qd", t.J @ t.qd, "m/s")
-    block("J_dot qd", t.jdot_qdot, "m/s^2")
-    block("x_vel", result.x_vel, "m/s^2")
-    block("x_grav", result.x_grav, "m/s^2")
-    block("x_bias", result.x_bias, "m/s^2")
+    block("J", t.J, pos)
+    block("J qd", t.J @ t.qd, pos + "/s" if "|" not in pos else "m/s | rad/s")
+    block("J_dot qd", t.jdot_qdot, acc)
+    block("x_vel", result.x_vel, acc)
+    block("x_grav", result.x_grav, acc)
+    block("x_bias", result.x_bias, acc)
     P = result.polytope
+    m = P.center.shape[0]
+    listed = m <= 3 if vertices is None else vertices
     lines.append("")
-    lines.append(
-        f"acceleration polytope: {P.vertices.shape[0]} vertices, {P.normals.shape[0]} facets, "
-        f"rank {P.rank}"
-    )
-    block("  centroid", P.centroid, "m/s^2")
-    block("  vertices", P.vertices, "m/s^2")
+    count = f"{P.vertices.shape[0]} vertices" if listed else "vertices not enumerated"
+    lines.append(f"acceleration polytope: {count}, {P.normals.shape[0]} facets, rank {P.rank}")
+    block("  centroid", P.centroid, acc)
+    if listed:
+        block("  vertices", P.vertices, acc)
     e = result.ellipsoid
     lines.append("weighted dynamic manipulability ellipsoid (gravity + velocity):")
-    block("  center", e.center, "m/s^2")
-    block("  radii", e.radii, "m/s^2")
+    block("  center", e.center, acc)
+    block("  radii", e.radii, acc)
     block("  axes (rows)", e.axes)
     g = result.ellipsoid_gravity_only
     lines.append("ellipsoid with gravity only:")
-    block("  center", g.center, "m/s^2")
-    block("  radii", g.radii, "m/s^2")
+    block("  center", g.center, acc)
+    block("  radii", g.radii, acc)
     lines.append("")
-    lines.append(f"{'acceleration radius r*':<22s}{result.radius:9.4f}  m/s^2")
-    lines.append(f"{'signed margin':<22s}{result.margin:9.4f}  m/s^2")
+    if result.radius_undefined is not None:
+        lines.append(f"{'acceleration radius r*':<22s} undefined: {result.radius_undefined}")
+    else:
+        unit = "weighted units" if result.task_scale is not None else acc
+        lines.append(f"{'acceleration radius r*':<22s}{result.radius:9.4f}  {unit}")
+        lines.append(f"{'signed margin':<22s}{result.margin:9.4f}  {unit}")
     if result.directional is not None:
         d = result.directional
-        value = "line misses the polytope" if d.max is None else f"{d.max:9.4f}  m/s^2"
+        value = "line misses the polytope" if d.max is None else f"{d.max:9.4f}  {acc}"
         lines.append(f"{'max along ' + format_vector(d.direction):<22s} {value}")
     return "\n".join(lines)

@@ -17,6 +17,7 @@ from .._validation import (
     check_matrix,
     check_vector,
 )
+from ..robot import require_radius
 from ..zonotope import Zonotope
 from ._continuation import newton
 from ._null_space import check_index, check_speed, self_motion_velocity
@@ -323,6 +324,7 @@ def posture_search(
         For a zero direction, a drive joint out of range, a non-finite speed
         or configurations of the wrong shape.
     """
+    require_radius(robot, "posture_search")
     qs = check_matrix("q", q, (None, robot.n))
     if qs.shape[0] == 0:
         raise ValueError("q must contain at least one configuration")

@@ -5,7 +5,7 @@ from __future__ import annotations
 from numpy.typing import ArrayLike
 
 from .._validation import MAX_POINTS, check_count, check_joint_vector
-from ..robot import PlanarChain
+from ..robot import PlanarChain, is_angular
 from ._continuation import SelfMotionCurve, trace_self_motion
 from ._null_space import check_index
 from ._planar3 import planar3_self_motion
@@ -66,7 +66,13 @@ def self_motion(
     # both sizes, whichever method runs: a script's bad option is not hidden by the arm it used
     points = check_count("points", points, maximum=MAX_POINTS, why=_WHY)
     check_count("max_points", max_points, minimum=2, maximum=MAX_POINTS, why=_WHY)
-    if isinstance(robot, PlanarChain) and robot.n == 3:
+    if any(is_angular(name) for name in robot.task_axes):
+        raise ValueError(
+            f"the self-motion search holds the task position fixed; the task "
+            f"{','.join(robot.task_axes)} has angular components, which it does not support "
+            "(use linear axes x, y, z)"
+        )
+    if isinstance(robot, PlanarChain) and robot.n == 3 and robot.axes == (0, 1):
         return planar3_self_motion(robot.lengths, q0).sampled(points, branch)
     if robot.n - robot.m != 1:
         raise ValueError(

@@ -15,7 +15,7 @@ Planar chains use relative joint angles in the x-y plane with gravity along
 
 from ._catalog import describe_robots, example_robot_data_dir, load_robot, robot_names
 from ._models import RobotModelError
-from ._pinocchio import STANDARD_GRAVITY, Robot, parse_axes
+from ._pinocchio import AXIS_NAMES, STANDARD_GRAVITY, Robot, is_angular, parse_axes
 from ._planar import (
     CHIACCHIO3_LENGTHS,
     CHIACCHIO3_MASSES,
@@ -27,14 +27,23 @@ from ._planar import (
     planar_jacobian,
     wrap_angle,
 )
-from ._protocol import RobotModel, SimulatedRobot, torque_limits
+from ._protocol import (
+    RadiusUnits,
+    RobotModel,
+    SimulatedRobot,
+    radius_units,
+    require_radius,
+    torque_limits,
+)
 
 __all__ = [
+    "AXIS_NAMES",
     "CHIACCHIO3_LENGTHS",
     "CHIACCHIO3_MASSES",
     "CHIACCHIO3_TAU_LIMITS",
     "STANDARD_GRAVITY",
     "PlanarChain",
+    "RadiusUnits",
     "Robot",
     "RobotModel",
     "RobotModelError",
@@ -42,11 +51,14 @@ __all__ = [
     "chiacchio3",
     "describe_robots",
     "example_robot_data_dir",
+    "is_angular",
     "load_robot",
     "parse_axes",
     "planar_chain",
     "planar_fk",
     "planar_jacobian",
+    "radius_units",
+    "require_radius",
     "robot_names",
     "torque_limits",
     "wrap_angle",

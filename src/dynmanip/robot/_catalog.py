@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import functools
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
+
+from numpy.typing import ArrayLike
 
 from ._pinocchio import STANDARD_GRAVITY, Robot, RobotModelError
 from ._planar import chiacchio3
@@ -86,14 +89,22 @@ def example_robot_data_dir() -> str:
     )
 
 
-def _example_arm(name: str, gravity: float, payload: float) -> Robot:
+def _example_arm(name: str, gravity: float, payload: float, axes, task_scale) -> Robot:
     spec = _EXAMPLE_ARMS[name]
     if payload:
         raise RobotModelError(
             f"payload applies to the planar arms; {name} takes its inertias from its URDF"
         )
     path = os.path.join(example_robot_data_dir(), spec.urdf)
-    return Robot.from_urdf(path, spec.frame, gravity=gravity, locked_joints=spec.locked, name=name)
+    return Robot.from_urdf(
+        path,
+        spec.frame,
+        gravity=gravity,
+        locked_joints=spec.locked,
+        name=name,
+        axes=axes,
+        task_scale=task_scale,
+    )
 
 
 def robot_names() -> list[str]:
@@ -106,7 +117,14 @@ def describe_robots() -> dict[str, str]:
     return dict(sorted(_NAMED_ROBOTS.items()))
 
 
-def load_robot(name: str, *, gravity: float = STANDARD_GRAVITY, payload: float = 0.0) -> Robot:
+def load_robot(
+    name: str,
+    *,
+    gravity: float = STANDARD_GRAVITY,
+    payload: float = 0.0,
+    axes: str | Sequence[int | str] | None = None,
+    task_scale: ArrayLike | None = None,
+) -> Robot:
     """A robot by name (see :func:`robot_names`).
 
     ``"chiacchio3"`` is built in.  The standard arms (``"panda"``, ``"ur5"``,
@@ -123,6 +141,12 @@ def load_robot(name: str, *, gravity: float = STANDARD_GRAVITY, payload: float =
         Gravitational acceleration in m/s^2.
     payload : float, default 0
         Point payload at the tip in kg (planar arms only).
+    axes : str or sequence, optional
+        Task components (:func:`~dynmanip.robot.parse_axes`), e.g.
+        ``"x,y,z,rx,ry,rz"``; by default the frame position (``"xy"`` for the
+        planar arms, ``"xyz"`` for the others).
+    task_scale : (m,) array_like, optional
+        Weights for r* (:attr:`Robot.task_scale`), needed on a mixed task.
 
     Returns
     -------
@@ -134,8 +158,9 @@ def load_robot(name: str, *, gravity: float = STANDARD_GRAVITY, payload: float =
         For an unknown name, or a standard arm without example-robot-data.
     """
     if name == "chiacchio3":
-        return chiacchio3(gravity=gravity, payload=payload)
+        axes = axes or "xy"
+        return chiacchio3(gravity=gravity, payload=payload, axes=axes, task_scale=task_scale)
     if name in _EXAMPLE_ARMS:
-        return _example_arm(name, gravity, payload)
+        return _example_arm(name, gravity, payload, axes or "xyz", task_scale)
     known = ", ".join(robot_names())
     raise RobotModelError(f"unknown robot {name!r}; known robots: {known} (or use --urdf)")

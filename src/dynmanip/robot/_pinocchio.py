@@ -8,12 +8,20 @@ geometry can be tested and reused without a robot model.
 
 Conventions
 -----------
-The task vector is the position of the end-effector frame in the world frame
-(or a subset of its axes); its Jacobian is the translational part of the frame
-Jacobian expressed in world-aligned axes (``LOCAL_WORLD_ALIGNED``), and
-``jdot_qdot`` is the *classical* (not spatial) acceleration of that point at
+The task is any subset of the six components of the end-effector frame's
+motion in world-aligned axes (``LOCAL_WORLD_ALIGNED``): ``x, y, z``, the
+linear acceleration of the frame origin in m/s^2, and ``rx, ry, rz``, the
+angular acceleration of the frame in rad/s^2 (:data:`AXIS_NAMES`).  Its
+Jacobian is the matching rows of the frame Jacobian, and ``jdot_qdot`` the
+matching rows of the *classical* (not spatial) acceleration of the frame at
 zero joint acceleration, so that Eq. (3) of the paper holds:
-``x_dd = J q_dd + jdot_qdot``.
+``x_dd = J q_dd + jdot_qdot``.  (The angular parts of the classical and the
+spatial acceleration are the same vector; they differ only in the linear
+part, by ``omega x v``.)  The task "position" ``x`` of an angular component is
+the frame's orientation as a rotation vector (``log3`` of its rotation): it
+locates the frame for plots and reports, but unlike the linear position its
+time derivative is not the angular velocity, so analyses that move along
+``x`` (the self-motion search) take linear tasks only.
 """
 
 from __future__ import annotations
@@ -39,13 +47,26 @@ from ._models import (
     urdf_model,
 )
 
-__all__ = ["Robot", "RobotModelError", "STANDARD_GRAVITY", "parse_axes"]
+__all__ = [
+    "AXIS_NAMES",
+    "Robot",
+    "RobotModelError",
+    "STANDARD_GRAVITY",
+    "check_task_scale",
+    "is_angular",
+    "parse_axes",
+]
 
 STANDARD_GRAVITY = 9.81
 """Default gravitational acceleration in m/s^2."""
 
-AXIS_NAMES = ("x", "y", "z")
-"""Names of the task components, indexed as in :attr:`Robot.axes`."""
+AXIS_NAMES = ("x", "y", "z", "rx", "ry", "rz")
+"""Names of the task components, indexed as in :attr:`Robot.axes`: linear
+acceleration of the frame origin along world x, y, z (m/s^2), then angular
+acceleration of the frame about them (rad/s^2)."""
+
+LINEAR_AXES = (0, 1, 2)
+"""Indices of the linear components in :data:`AXIS_NAMES`."""
 
 
 def _read_only(values) -> NDArray[np.float64]:
@@ -54,19 +75,65 @@ def _read_only(values) -> NDArray[np.float64]:
     return arr
 
 
-def parse_axes(axes: str | Sequence[int]) -> tuple[int, ...]:
-    """Task axes as world-axis indices: ``"xz"`` or ``(0, 2)`` -> ``(0, 2)``."""
+def parse_axes(axes: str | Sequence[int | str]) -> tuple[int, ...]:
+    """Task components as indices into :data:`AXIS_NAMES`.
+
+    ``"x,y,z,rx,ry,rz"`` (any comma-separated subset), the compact
+    ``"xz"``/``"xyz"`` forms of linear components, one name (``"rz"``), or a
+    sequence of names or indices 0..5: ``"x,rz"`` -> ``(0, 5)``.  The task
+    vector keeps the order given.
+
+    Raises
+    ------
+    ValueError
+        For an unknown or repeated component, or an empty list.
+    """
+    hint = "use x, y, z, rx, ry, rz, comma-separated (e.g. 'x,y,z,rz'), or a compact 'xz'"
     if isinstance(axes, str):
-        if not axes or any(c not in AXIS_NAMES for c in axes.lower()):
-            raise ValueError(f"axes must be letters from 'xyz', got {axes!r}")
-        idx = tuple(AXIS_NAMES.index(c) for c in axes.lower())
+        text = axes.strip().lower()
+        if "," in text or text in AXIS_NAMES:
+            names = [part.strip() for part in text.split(",")]
+        else:
+            names = list(text)
+        unknown = [name for name in names if name not in AXIS_NAMES]
+        if not text or unknown:
+            what = f"unknown component {unknown[0]!r} in " if unknown and unknown[0] else ""
+            raise ValueError(f"axes: {what}{axes!r}; {hint}")
+        idx = tuple(AXIS_NAMES.index(name) for name in names)
     else:
-        idx = tuple(int(a) for a in axes)
-        if not idx or any(a not in (0, 1, 2) for a in idx):
-            raise ValueError(f"axes must be indices in 0..2, got {list(axes)!r}")
+        items = list(axes)
+        idx = []
+        for a in items:
+            if isinstance(a, str) and a.strip().lower() in AXIS_NAMES:
+                idx.append(AXIS_NAMES.index(a.strip().lower()))
+            elif isinstance(a, (int, np.integer)) and not isinstance(a, bool) and 0 <= a < 6:
+                idx.append(int(a))
+            else:
+                raise ValueError(f"axes must be names or indices 0..5 (x..rz), got {items!r}")
+        idx = tuple(idx)
+        if not idx:
+            raise ValueError(f"axes must name at least one component; {hint}")
     if len(set(idx)) != len(idx):
         raise ValueError(f"axes must not repeat, got {axes!r}")
     return idx
+
+
+def is_angular(name: str) -> bool:
+    """Whether a task component name is angular (``rx``, ``ry``, ``rz``: rad/s^2)."""
+    return name in AXIS_NAMES[3:]
+
+
+def check_task_scale(task_scale: ArrayLike | None, m: int) -> NDArray[np.float64] | None:
+    """Validated per-component weights for r*: None, or finite positive numbers of shape (m,)."""
+    if task_scale is None:
+        return None
+    scale = check_vector("task_scale", task_scale, m)
+    # bounded so that a weighted acceleration stays far inside the float range
+    if not np.all((scale >= 1e-12) & (scale <= 1e12)):
+        raise ValueError(
+            f"task_scale must be positive numbers in [1e-12, 1e12], got {scale.tolist()}"
+        )
+    return scale
 
 
 class Robot:
@@ -91,9 +158,15 @@ class Robot:
     frame : str
         Name of the end-effector frame.
     axes : tuple of int
-        World axes that make up the task vector (0, 1, 2 for x, y, z).
+        Task components as indices into :data:`AXIS_NAMES` (0, 1, 2 for the
+        linear x, y, z; 3, 4, 5 for the angular rx, ry, rz).
     task_axes : tuple of str
-        Their names, e.g. ``("x", "z")``.
+        Their names, e.g. ``("x", "z")`` or ``("x", "y", "z", "rz")``.
+    task_scale : (m,) ndarray or None
+        Per-component weights under which the acceleration radius r* and the
+        signed margin are measured (``y = task_scale * x``); None measures
+        them in the task's own units, which a task mixing linear (m/s^2) and
+        angular (rad/s^2) components does not have (r* is then undefined).
     gravity : float
         Magnitude of gravitational acceleration in m/s^2.
     joint_names : list of str
@@ -111,6 +184,7 @@ class Robot:
         tau_min: NDArray[np.float64],
         tau_max: NDArray[np.float64],
         build: dict[str, Any],
+        task_scale: ArrayLike | None = None,
     ) -> None:
         pin = pinocchio()
         frame_id = frame_index(model, frame)
@@ -130,6 +204,8 @@ class Robot:
         self.task_axes = tuple(AXIS_NAMES[a] for a in self.axes)
         self.n = int(model.nv)
         self.m = len(self.axes)
+        scale = check_task_scale(task_scale, self.m)
+        self.task_scale = None if scale is None else _read_only(scale)
         self._tau_min = _read_only(tau_min)
         self._tau_max = _read_only(tau_max)
         self.gravity = float(np.hypot.reduce(model.gravity.linear))  # no overflow at 1e308
@@ -140,9 +216,11 @@ class Robot:
         lower[lower < -1e10] = -np.inf
         upper[upper > 1e10] = np.inf
         self.q_min, self.q_max = lower, upper
-        # a slice when the task axes are the leading ones (no fancy-index copy per call)
+        # rows of pinocchio's 6-vectors (linear, angular): a slice when the task axes are the
+        # leading ones (no fancy-index copy per call)
         m = len(self.axes)
         self._rows = slice(0, m) if self.axes == tuple(range(m)) else list(self.axes)
+        self._linear = all(a in LINEAR_AXES for a in self.axes)
         self._zeros = np.zeros(self.n)
         self._lower = np.tril(np.ones((self.n, self.n), dtype=bool), -1)  # crba fills the upper
         self._lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -173,7 +251,7 @@ class Robot:
         path: str | os.PathLike,
         frame: str,
         *,
-        axes: str | Sequence[int] = "xyz",
+        axes: str | Sequence[int | str] = "xyz",
         tau_limits: ArrayLike | None = None,
         tau_min: ArrayLike | None = None,
         tau_max: ArrayLike | None = None,
@@ -181,6 +259,7 @@ class Robot:
         locked_joints: Sequence[str] = (),
         name: str | None = None,
         allow_invalid_inertia: bool = False,
+        task_scale: ArrayLike | None = None,
     ) -> Robot:
         """Load a fixed-base arm from a URDF file.
 
@@ -198,8 +277,10 @@ class Robot:
         frame : str
             Name of the end-effector frame (a link or joint name in the URDF;
             the link when both have that name).
-        axes : str or sequence of int, default "xyz"
-            World axes of the frame position that form the task vector.
+        axes : str or sequence, default "xyz"
+            Task components (see :func:`parse_axes`): any of the frame's
+            linear ``x, y, z`` and angular ``rx, ry, rz`` accelerations in
+            world-aligned axes, e.g. ``"x,y,z,rx,ry,rz"`` for the full 6-D task.
         tau_limits : (n,) array_like, optional
             Symmetric torque limits; by default the URDF ``effort`` limits.
         tau_min, tau_max : (n,) array_like, optional
@@ -215,6 +296,9 @@ class Robot:
         allow_invalid_inertia : bool, default False
             Load inertias that are not positive semi-definite or violate the
             triangle inequality instead of refusing the file.
+        task_scale : (m,) array_like, optional
+            Positive per-component weights for r* and the margin (see
+            :attr:`task_scale`); needed for r* on a mixed linear-angular task.
 
         Raises
         ------
@@ -237,6 +321,7 @@ class Robot:
             tau_limits = effort_limits(model)
         lo, hi = check_torque_limits(model.nv, tau_limits, tau_min=tau_min, tau_max=tau_max)
         axes_idx = parse_axes(axes)
+        scale = check_task_scale(task_scale, len(axes_idx))
         build = {
             "path": path,
             "frame": frame,
@@ -247,6 +332,7 @@ class Robot:
             "locked_joints": tuple(locked_joints),
             "name": name,
             "allow_invalid_inertia": bool(allow_invalid_inertia),
+            "task_scale": None if scale is None else tuple(scale),
         }
         return cls(
             model,
@@ -256,6 +342,7 @@ class Robot:
             tau_min=lo,
             tau_max=hi,
             build=build,
+            task_scale=scale,
         )
 
     @classmethod
@@ -280,6 +367,11 @@ class Robot:
         """The same robot with other torque limits."""
         lo, hi = check_torque_limits(self.n, tau_limits, tau_min=tau_min, tau_max=tau_max)
         return self._rebuilt(tau_min=tuple(lo), tau_max=tuple(hi))
+
+    def with_task_scale(self, task_scale: ArrayLike | None) -> Robot:
+        """The same robot with other weights for r* (None: the task's own units)."""
+        scale = check_task_scale(task_scale, self.m)
+        return self._rebuilt(task_scale=None if scale is None else tuple(scale))
 
     def with_gravity(self, gravity: float) -> Robot:
         """The same robot under another gravitational acceleration (m/s^2)."""
@@ -350,7 +442,7 @@ class Robot:
         jdq = np.empty((N, m))
         x = np.empty((N, m))
         pin, model, data, fid, lwa = self._pin, self._model, self._data, self._frame_id, self._lwa
-        rows, zeros = self._rows, self._zeros
+        rows, zeros, linear = self._rows, self._zeros, self._linear
         fk, classical = pin.forwardKinematics, pin.getFrameClassicalAcceleration
         place, jac = pin.updateFramePlacement, pin.computeFrameJacobian
         crba, grav, nle = pin.crba, pin.computeGeneralizedGravity, pin.nonLinearEffects
@@ -359,10 +451,10 @@ class Robot:
             q, qd = Q[i], QD[i]
             # Classical acceleration first: the calls below overwrite data.v and data.a.
             fk(model, data, q, qd, zeros)
-            jdq[i] = classical(model, data, fid, lwa).linear[rows]
+            jdq[i] = classical(model, data, fid, lwa).vector[rows]
             place(model, data, fid)
-            x[i] = oMf[fid].translation[rows]
-            J[i] = jac(model, data, q, fid, lwa).reshape(6, n)[:3][rows]  # (6,) when n = 1
+            x[i] = oMf[fid].translation[rows] if linear else self._pose(oMf[fid])[rows]
+            J[i] = jac(model, data, q, fid, lwa).reshape(6, n)[rows]  # (6,) when n = 1
             M[i] = crba(model, data, q)
             G[i] = grav(model, data, q)
             C[i] = nle(model, data, q, qd)
@@ -392,34 +484,38 @@ class Robot:
         nle = self._pin.nonLinearEffects(self._model, self._data, q, qd)
         return np.array(nle) - self.gravity_torque(q)
 
+    def _pose(self, placement) -> NDArray[np.float64]:
+        """The frame's position and orientation (rotation vector), shape (6,)."""
+        return np.concatenate((placement.translation, self._pin.log3(placement.rotation)))
+
     def position(self, q: ArrayLike) -> NDArray[np.float64]:
-        """Task vector x(q): the end-effector position along :attr:`axes`, shape (m,)."""
+        """Task vector x(q), shape (m,): the frame position along the linear axes, and the
+        rotation vector of its orientation along the angular ones (see the module notes)."""
         pin, data = self._pin, self._data
         pin.forwardKinematics(self._model, data, self._q(q))
-        return (
-            pin.updateFramePlacement(self._model, data, self._frame_id)
-            .translation[self._rows]
-            .copy()
-        )
+        placement = pin.updateFramePlacement(self._model, data, self._frame_id)
+        if self._linear:
+            return placement.translation[self._rows].copy()
+        return self._pose(placement)[self._rows]
 
     def jacobian(self, q: ArrayLike) -> NDArray[np.float64]:
-        """Task Jacobian J(q), shape (m, n), Eq. (2)."""
+        """Task Jacobian J(q), shape (m, n), Eq. (2): rows of the frame Jacobian."""
         J6 = self._pin.computeFrameJacobian(
             self._model, self._data, self._q(q), self._frame_id, self._lwa
         )
         # pinocchio returns a (6,) vector, not a (6, 1) matrix, for a one-joint arm
-        return np.array(J6).reshape(6, self.n)[:3][self._rows]
+        return np.array(J6).reshape(6, self.n)[self._rows]
 
     def jdot_qdot(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
-        """Classical acceleration of the end-effector at zero joint acceleration, shape (m,).
+        """Classical acceleration of the frame at zero joint acceleration, shape (m,).
 
-        This is the J_dot(q, qd) qd term of Eq. (3).
+        This is the J_dot(q, qd) qd term of Eq. (3), linear and angular rows.
         """
         q, qd = self._q(q), self._qd(qd)
         pin, data = self._pin, self._data
         pin.forwardKinematics(self._model, data, q, qd, self._zeros)
         acc = pin.getFrameClassicalAcceleration(self._model, data, self._frame_id, self._lwa)
-        return acc.linear[self._rows].copy()
+        return np.array(acc.vector)[self._rows]
 
     def forward_dynamics(
         self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, *, check_input: bool = True

@@ -7,6 +7,7 @@ plane and gravity acts along -y.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -14,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_number, check_torque_limits, check_vector
 from ._models import build_planar_model
-from ._pinocchio import STANDARD_GRAVITY, Robot
+from ._pinocchio import STANDARD_GRAVITY, Robot, check_task_scale, parse_axes
 
 __all__ = [
     "PlanarChain",
@@ -38,7 +39,9 @@ class PlanarChain(Robot):
     """A planar serial chain of uniform rods with revolute joints (a :class:`Robot`).
 
     Build with :func:`planar_chain` or :func:`chiacchio3`.  Task space: the
-    planar position (x, y) of the frame ``"tip"``, ``m = 2``.
+    planar position (x, y) of the frame ``"tip"``, ``m = 2``, unless other
+    ``axes`` were asked for (e.g. ``"x,y,rz"`` adds the angular acceleration
+    of the tip in the plane).
 
     Attributes
     ----------
@@ -55,9 +58,10 @@ class PlanarChain(Robot):
         lengths: NDArray[np.float64],
         masses: NDArray[np.float64],
         payload: float,
+        axes: tuple[int, ...] = (0, 1),
         **kwargs,
     ) -> None:
-        super().__init__(model, "tip", axes=(0, 1), **kwargs)
+        super().__init__(model, "tip", axes=axes, **kwargs)
         self.lengths = np.array(lengths, dtype=float)
         self.masses = np.array(masses, dtype=float)
         self.payload = float(payload)
@@ -106,6 +110,8 @@ def planar_chain(
     tau_max: ArrayLike | None = None,
     gravity: float = STANDARD_GRAVITY,
     name: str | None = None,
+    axes: str | Sequence[int | str] = "xy",
+    task_scale: ArrayLike | None = None,
 ) -> PlanarChain:
     """Build a planar serial chain of uniform rods with revolute joints.
 
@@ -129,6 +135,11 @@ def planar_chain(
     gravity : float, default 9.81
         Gravitational acceleration in m/s^2 (acting along -y).
     name : str, optional
+    axes : str or sequence, default "xy"
+        Task components (:func:`~dynmanip.robot.parse_axes`); in the plane of
+        the arm ``x``, ``y`` and ``rz`` move, the others are identically zero.
+    task_scale : (m,) array_like, optional
+        Weights for r* (:attr:`Robot.task_scale`).
 
     Returns
     -------
@@ -151,6 +162,8 @@ def planar_chain(
     payload = check_number("payload", payload, minimum=0, unit="kg")
     n = lengths.size
     lo, hi = check_torque_limits(n, tau_limits, tau_min=tau_min, tau_max=tau_max)
+    axes_idx = parse_axes(axes)
+    scale = check_task_scale(task_scale, len(axes_idx))
     label = name or f"planar{n}"
     model = build_planar_model(lengths, masses, payload, hi, gravity, label)
     build = {
@@ -161,6 +174,8 @@ def planar_chain(
         "tau_max": tuple(hi),
         "gravity": float(gravity),
         "name": name,
+        "axes": axes_idx,
+        "task_scale": None if scale is None else tuple(scale),
     }
     return PlanarChain(
         model,
@@ -171,10 +186,18 @@ def planar_chain(
         tau_min=lo,
         tau_max=hi,
         build=build,
+        axes=axes_idx,
+        task_scale=scale,
     )
 
 
-def chiacchio3(*, gravity: float = STANDARD_GRAVITY, payload: float = 0.0) -> PlanarChain:
+def chiacchio3(
+    *,
+    gravity: float = STANDARD_GRAVITY,
+    payload: float = 0.0,
+    axes: str | Sequence[int | str] = "xy",
+    task_scale: ArrayLike | None = None,
+) -> PlanarChain:
     """The planar three-link arm of Chiacchio used throughout the paper (Section III).
 
     Uniform rods of lengths 1.0/0.8/0.5 m and masses 4.0/2.0/0.6 kg, torque
@@ -187,6 +210,8 @@ def chiacchio3(*, gravity: float = STANDARD_GRAVITY, payload: float = 0.0) -> Pl
         Gravitational acceleration in m/s^2.
     payload : float, default 0
         Point mass at the tip in kg (case study C uses 6.5).
+    axes, task_scale
+        As for :func:`planar_chain`.
 
     Examples
     --------
@@ -201,4 +226,6 @@ def chiacchio3(*, gravity: float = STANDARD_GRAVITY, payload: float = 0.0) -> Pl
         tau_limits=CHIACCHIO3_TAU_LIMITS,
         gravity=gravity,
         name="chiacchio3",
+        axes=axes,
+        task_scale=task_scale,
     )

@@ -14,16 +14,23 @@ needs.
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_torque_limits
 from ..dynamics import BatchTerms
-from ._pinocchio import Robot
+from ._pinocchio import Robot, check_task_scale, is_angular
 
-__all__ = ["RobotModel", "SimulatedRobot", "torque_limits"]
+__all__ = [
+    "RadiusUnits",
+    "RobotModel",
+    "SimulatedRobot",
+    "radius_units",
+    "require_radius",
+    "torque_limits",
+]
 
 
 @runtime_checkable
@@ -106,3 +113,51 @@ def torque_limits(robot: RobotModel) -> tuple[NDArray[np.float64], NDArray[np.fl
     if isinstance(robot, Robot):
         return robot.tau_min, robot.tau_max
     return check_torque_limits(robot.n, tau_min=robot.tau_min, tau_max=robot.tau_max)
+
+
+class RadiusUnits(NamedTuple):
+    """How the acceleration radius r* of a robot's task is measured.
+
+    Attributes
+    ----------
+    scale : (m,) ndarray or None
+        Per-component weights (``y = scale * x``), or None for the task's own
+        units.
+    undefined : str or None
+        Why r* is undefined (a task mixing m/s^2 and rad/s^2 without
+        weights), or None when it is defined.
+    """
+
+    scale: NDArray[np.float64] | None
+    undefined: str | None
+
+
+def radius_units(robot: RobotModel) -> RadiusUnits:
+    """The weights of r* for ``robot`` (its optional ``task_scale``) and whether r* is defined.
+
+    A task with both linear (``x, y, z``: m/s^2) and angular (``rx, ry, rz``:
+    rad/s^2) components has no common unit, so a ball in it means nothing
+    until the user weighs one against the other; r* is then undefined unless
+    the robot has a ``task_scale``.  The polytope, its facets, the
+    directional capability and the ellipsoid do not need one.
+    """
+    scale = check_task_scale(getattr(robot, "task_scale", None), robot.m)
+    angular = [is_angular(name) for name in robot.task_axes]
+    if scale is None and any(angular) and not all(angular):
+        axes = ",".join(robot.task_axes)
+        return RadiusUnits(
+            None,
+            f"r* is undefined on the task {axes}: it mixes m/s^2 and rad/s^2; give "
+            "per-component weights to measure it in (task_scale=, --task-scale; e.g. 1 "
+            "for linear and 0.1 for angular components counts 1 rad/s^2 as the 0.1 m/s^2 of "
+            "a point 0.1 m away)",
+        )
+    return RadiusUnits(scale, None)
+
+
+def require_radius(robot: RobotModel, what: str) -> RadiusUnits:
+    """:func:`radius_units`, raising ``ValueError`` when r* (which ``what`` needs) is undefined."""
+    units = radius_units(robot)
+    if units.undefined is not None:
+        raise ValueError(f"{what} needs r*, and {units.undefined}")
+    return units

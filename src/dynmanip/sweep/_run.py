@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import MAX_BINS, MAX_WORST, check_count, check_timeout
 from ..analysis import DEFAULT_CHUNK_SIZE, analyze_terms_batch
+from ..robot import require_radius
 from ._cluster import on_cluster
 from ._spec import SweepSpec, sweep_spec
 from ._stats import SweepResult, SweepStats
@@ -22,7 +23,12 @@ DEFAULT_BINS = 40
 def _radii(robot, Q, QD, chunk_size):
     """r* moving and at rest; the rest pass reuses M, G, J (only C and J_dot qd vanish)."""
     moving, static = np.empty(Q.shape[0]), np.empty(Q.shape[0])
-    limits = {"tau_min": robot.tau_min, "tau_max": robot.tau_max, "facets": False}
+    limits = {
+        "tau_min": robot.tau_min,
+        "tau_max": robot.tau_max,
+        "facets": False,
+        "task_scale": require_radius(robot, "sweep").scale,
+    }
     for start in range(0, Q.shape[0], chunk_size):
         rows = slice(start, start + chunk_size)
         terms = robot.batch_terms(Q[rows], QD[rows], check_input=False)
@@ -149,6 +155,7 @@ def sweep(
     >>> res.stats.count, bool(res.global_radius <= res.mean_radius)
     (500, True)
     """
+    require_radius(robot, "sweep")
     spec = sweep_spec(
         robot,
         grid=grid,

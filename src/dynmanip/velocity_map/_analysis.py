@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import check_fraction, check_joint_vector
 from ..capability import AccelerationPolytope
 from ..dynamics import gravity_bias
+from ..robot import require_radius
 from ._beta import BETA_RTOL, VelocityMap, velocity_map
 from ._bias_set import VelocityBiasSet, velocity_bias_set
 from ._hessians import scale_hessians, velocity_hessians
@@ -145,6 +146,7 @@ def velocity_analysis(
     >>> round(va.map.beta.beta, 3), round(va.robustness.safe_speed, 2)
     (1.308, 5.14)
     """
+    require_radius(robot, "velocity_analysis")
     q = check_joint_vector("q", q, robot)
     scale = check_qd_scale(qd_scale, robot.n)
     fraction = check_fraction("fraction", fraction)

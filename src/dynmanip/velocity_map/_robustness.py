@@ -18,6 +18,7 @@ from .._validation import (
 )
 from ..capability import ACCELERATION_RANGE, AccelerationPolytope, acceleration_polytope
 from ..dynamics import torque_to_acceleration
+from ..robot import require_radius
 from ._beta import tight_beta
 from ._hessians import check_hessians, combine, scale_hessians, velocity_hessians
 
@@ -412,6 +413,7 @@ def robustness_along(
     """
     from ..analysis import analyze_batch
 
+    require_radius(robot, "robustness_along")
     Q, QD = check_states(robot.n, Q, QD)
     if Q.shape[0] == 0:
         raise ValueError("Q must contain at least one state")
