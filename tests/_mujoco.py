@@ -48,6 +48,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
 
 __all__ = [
     "GRAVITY",
@@ -243,7 +244,8 @@ class MujocoArm:
     joints : sequence of str
         Active joint names, in the order the terms are returned.
     axes : tuple of int
-        World axes of the task vector.
+        Task components as in dynmanip's ``AXIS_NAMES``: 0-2 the site's
+        linear, 3-5 its angular motion (orientation as a rotation vector).
     """
 
     def __init__(self, model: mujoco.MjModel, joints, axes: tuple[int, ...]) -> None:
@@ -270,17 +272,20 @@ class MujocoArm:
         mujoco.mj_forward(m, d)
         M = np.zeros((m.nv, m.nv))
         mujoco.mj_fullM(m, d, M)
-        jacp = np.zeros((3, m.nv))
-        mujoco.mj_jacSite(m, d, jacp, None, self.site)
-        jdot = np.zeros((3, m.nv))
-        mujoco.mj_jacDot(m, d, jdot, None, d.site_xpos[self.site], m.site_bodyid[self.site])
-        J = jacp[self.axes][:, dof]
+        # rows 0-2 linear (jacp), 3-5 angular (jacr), both in world axes: dynmanip's AXIS_NAMES
+        jac = np.zeros((6, m.nv))
+        mujoco.mj_jacSite(m, d, jac[:3], jac[3:], self.site)
+        jdot = np.zeros((6, m.nv))
+        point, body = d.site_xpos[self.site], m.site_bodyid[self.site]
+        mujoco.mj_jacDot(m, d, jdot[:3], jdot[3:], point, body)
+        J = jac[self.axes][:, dof]
+        rotvec = Rotation.from_matrix(d.site_xmat[self.site].reshape(3, 3)).as_rotvec()
         return {
             "M": M[np.ix_(dof, dof)],
             "bias": d.qfrc_bias[dof].copy(),
             "J": J,
             "jdot_qdot": jdot[self.axes][:, dof] @ qd,
-            "x": d.site_xpos[self.site][self.axes].copy(),
+            "x": np.concatenate((d.site_xpos[self.site], rotvec))[self.axes],
             "xdd": J @ d.qacc[dof],  # J q_dd of the forward dynamics at zero torque
         }
 
@@ -317,6 +322,7 @@ def build(
     *,
     mass_scale: dict[str, float] | None = None,
     frame_offset=(0.0, 0.0, 0.0),
+    axes: tuple[int, ...] | None = None,
 ) -> MujocoArm:
     """The MuJoCo model of ``arm`` with the active ``joints`` (in that order).
 
@@ -332,6 +338,8 @@ def build(
         Link name -> factor on its mass (a deliberate error).
     frame_offset : (3,) array_like
         Offset of the task site in the task frame, m (a deliberate error).
+    axes : tuple of int, optional
+        Task components (0-5, as dynmanip's ``AXIS_NAMES``); ``arm.axes`` by default.
 
     Returns
     -------
@@ -357,4 +365,4 @@ def build(
     spec.option.disableflags |= off.mjDSBL_CONSTRAINT | off.mjDSBL_SPRING | off.mjDSBL_DAMPER
     model = spec.compile()
     assert not (model.dof_armature.any() or model.dof_damping.any() or model.dof_frictionloss.any())
-    return MujocoArm(model, joints, arm.axes)
+    return MujocoArm(model, joints, arm.axes if axes is None else axes)

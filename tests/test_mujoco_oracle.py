@@ -44,7 +44,7 @@ def _states(robot, seed: int):
 def _mujoco_arm(name: str, robot, **mutation):
     arm = ORACLE_ARMS[name]
     robots_dir = example_robot_data_dir() if isinstance(arm, UrdfArm) else None
-    return build(arm, robot.joint_names, robots_dir, **mutation)
+    return build(arm, robot.joint_names, robots_dir, axes=robot.axes, **mutation)
 
 
 def worst_errors(robot, oracle, states) -> dict[str, float]:
@@ -87,6 +87,34 @@ def test_mujoco_agrees_with_dynmanip(named):
     worst = worst_errors(robot, oracle, states)
     bad = {k: f"{v:.1e}" for k, v in worst.items() if not v <= RTOL}
     assert not bad, f"{name}: MuJoCo and dynmanip differ beyond {RTOL:g} in {bad}"
+
+
+SIX_AXES = "x,y,z,rx,ry,rz"
+
+
+@pytest.mark.parametrize("name", robot_names())
+def test_mujoco_agrees_on_the_full_six_component_task(name):
+    """Issue 11: the angular rows of J and J_dot qd (classical = spatial there), the
+    orientation as a rotation vector, and the 6-D biases, against MuJoCo's jacr, jacDot
+    and site_xmat."""
+    robot = load_robot(name, axes=SIX_AXES)
+    assert robot.task_axes == ("x", "y", "z", "rx", "ry", "rz")
+    oracle = _mujoco_arm(name, robot)
+    worst = worst_errors(robot, oracle, _states(robot, 7))
+    bad = {k: f"{v:.1e}" for k, v in worst.items() if not v <= RTOL}
+    assert not bad, f"{name}: MuJoCo and dynmanip differ beyond {RTOL:g} in {bad}"
+
+
+def test_the_six_component_comparison_fails_for_a_mutated_frame():
+    """On the angular task the comparison still catches a 1 % heavier link (the angular
+    biases are compared, not carried), while a task site moved by 1 cm changes nothing:
+    every point of a rigid body has the same angular velocity and acceleration."""
+    robot = load_robot("panda", axes="rx,ry,rz")
+    oracle = _mujoco_arm("panda", robot, mass_scale={MASS_MUTATIONS["panda"]: 1.01})
+    worst = worst_errors(robot, oracle, _states(robot, 8))
+    assert min(worst[k] for k in BIASES) > 100 * RTOL, worst
+    moved = _mujoco_arm("panda", robot, frame_offset=(1e-2, 0.0, 0.0))
+    assert max(worst_errors(robot, moved, _states(robot, 8))[k] for k in KINEMATIC) <= RTOL
 
 
 # The mutations: each must break exactly the terms that depend on it.
