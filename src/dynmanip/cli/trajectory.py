@@ -56,12 +56,15 @@ def run(args: argparse.Namespace) -> int:
     from .._validation import MAX_INSTANTS, check_count
     from ..states import States, analyze_along
 
+    from ..robot import require_radius
+
     robot = robot_from_args(args)
     if robot.m not in (2, 3):
         raise CLIError(
-            f"trajectory draws 2-D or 3-D polytopes; the task space here has {robot.m} axis "
-            "(use --axes with two or three of x, y, z)"
+            f"trajectory draws 2-D or 3-D polytopes; the task space here has {robot.m} "
+            "components (use --axes with two or three of x, y, z, rx, ry, rz)"
         )
+    require_radius(robot, "trajectory")  # its figure and CSV follow r* along the motion
     if args.instants is not None:
         check_count(
             "instants", args.instants.size, maximum=MAX_INSTANTS, why="a figure and four files each"
