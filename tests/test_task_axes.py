@@ -72,9 +72,10 @@ def test_six_rows_extend_the_position_task(panda6):
     """The first three rows are the existing position task, unchanged."""
     panda3 = load_robot("panda")
     qd = np.linspace(-1.0, 1.0, 7)
-    t6, t3 = panda6.batch_terms(PANDA_Q[None], qd[None])[0], panda3.batch_terms(
-        PANDA_Q[None], qd[None]
-    )[0]
+    t6, t3 = (
+        panda6.batch_terms(PANDA_Q[None], qd[None])[0],
+        panda3.batch_terms(PANDA_Q[None], qd[None])[0],
+    )
     np.testing.assert_array_equal(t6.J[:3], t3.J)
     np.testing.assert_array_equal(t6.jdot_qdot[:3], t3.jdot_qdot)
     np.testing.assert_array_equal(t6.x[:3], t3.x)
@@ -238,3 +239,92 @@ def test_analyses_built_on_r_star_refuse_a_mixed_task():
     weighted = arm.with_task_scale([1.0, 1.0, 0.5])
     assert sweep(weighted, samples=4).stats.count == 4
     assert dm.velocity_sweep(weighted, q, [1, 1, 1], [0, 1]).radius[0] > 0
+
+
+# ----------------------------------------------------------------------- m = 1 .. 6 on real arms
+TASKS = ["z", "x,rz", "x,y,z", "x,y,z,rz", "x,y,z,rx,rz", SIX]
+
+
+def _hull_facets(points: np.ndarray) -> np.ndarray:
+    """Distinct facets (unit normal, offset) of the hull of ``points`` (m >= 2), by Qhull."""
+    eq = ConvexHull(points).equations  # simplicial facets: merge the coplanar ones
+    rows = np.column_stack([eq[:, :-1], -eq[:, -1]])
+    order = np.lexsort(np.round(rows, 7).T[::-1])
+    rows = rows[order]
+    keep = np.ones(len(rows), dtype=bool)
+    keep[1:] = np.any(np.abs(np.diff(rows, axis=0)) > 1e-7, axis=1)
+    return rows[keep]
+
+
+def _same_facets(ours: np.ndarray, ref: np.ndarray, scale: float) -> None:
+    assert len(ours) == len(ref), (len(ours), len(ref))
+    for row in ours:
+        gap = np.abs(ref - row)
+        gap[:, -1] /= scale
+        assert np.min(np.max(gap, axis=1)) < 1e-8, row
+
+
+def _directional_lp(P, u: np.ndarray) -> float | None:
+    """max a with a u = c + G s, |s|_inf <= 1, by HiGHS (variables a, s)."""
+    from scipy.optimize import linprog
+
+    G, c = P.generators, P.center
+    k = G.shape[1]
+    A_eq = np.column_stack([u, -G])
+    res = linprog(
+        np.r_[-1.0, np.zeros(k)], A_eq=A_eq, b_eq=c, bounds=[(None, None)] + [(-1, 1)] * k,
+        method="highs",
+    )  # fmt: skip
+    return None if res.status == 2 else -res.fun
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_panda_polytope_in_every_task_dimension_is_the_corner_hull(task):
+    """m = 1..6 on the Panda: facets equal Qhull over the 2^7 torque corners, r* the hull
+    margin, the directional capability an LP, and the batch equals the single state."""
+    robot = load_robot("panda", axes=task, task_scale=None)
+    m = robot.m
+    rng = np.random.default_rng(31 + m)
+    weights = np.where([name.startswith("r") for name in robot.task_axes], 0.1, 1.0)
+    weighted = robot.with_task_scale(weights)
+    for _ in range(2):
+        q, qd = rng.uniform(robot.q_min, robot.q_max), rng.normal(size=7)
+        u = rng.normal(size=m)
+        u /= np.linalg.norm(u)
+        a = dm.analyze(weighted, q, qd, direction=u)
+        P = a.polytope
+        assert P.rank == m
+        corners = _corners(a)
+        scale = float(np.abs(corners).max())
+        if m == 1:
+            np.testing.assert_allclose(np.sort(P.offsets), np.sort([corners.max(), -corners.min()]))
+        else:
+            facets = np.column_stack([P.normals, P.offsets])
+            _same_facets(facets, _hull_facets(corners), scale)
+            assert np.all(P.normals @ corners.T <= P.offsets[:, None] + 1e-9 * scale)
+        w_corners = corners * weights
+        inside = np.all(w_corners.max(axis=0) > 0) and np.all(w_corners.min(axis=0) < 0)
+        if m > 1 and inside and np.all(ConvexHull(w_corners).equations[:, -1] < 0):
+            assert a.radius == pytest.approx(_hull_margin(w_corners), rel=1e-9)
+        want = _directional_lp(P, u)
+        got = a.directional.max
+        assert (want is None and got is None) or got == pytest.approx(want, rel=1e-9, abs=1e-9)
+        b = dm.analyze_batch(weighted, q[None], qd[None], direction=u)
+        assert b.margin[0] == pytest.approx(a.margin, rel=1e-12, abs=1e-12 * scale)
+        assert b.facet_count[0] == len(P.offsets)
+
+
+def test_six_d_polytope_of_the_planar_twin_is_flat_and_exact():
+    """The paper's arm in 6-D moves in three of them: a flat polytope (rank 3) whose
+    support function is the corners' in every direction."""
+    twin = Robot.from_urdf(os.path.join(DATA, "chiacchio3_xz.urdf"), "tip", axes=SIX)
+    rng = np.random.default_rng(3)
+    q, qd = rng.uniform(-3, 3, 3), rng.normal(size=3)
+    a = dm.analyze(twin.with_task_scale([1, 1, 1, 0.5, 0.5, 0.5]), q, qd)
+    P = a.polytope
+    assert P.rank == 3 and a.radius == 0.0 and a.margin <= 0.0
+    corners = _corners(a)
+    for d in rng.normal(size=(50, 6)):
+        support = np.max(corners @ d)
+        assert np.all(P.normals @ corners.T <= P.offsets[:, None] + 1e-9)
+        assert support <= np.max(P.vertices @ d) + 1e-9 * np.abs(corners).max()
