@@ -70,6 +70,7 @@ def test_large_but_representable_inputs_give_finite_json(capsys):
         main(["analyze", "--q", Q, "--qd", "1e40,1e40,1e40", "--direction", "1,0", "--json"]) == 0
     )
     doc = json.loads(capsys.readouterr().out)
+    assert doc.pop("task_scale") is None  # null by design: no weights were given
     assert None not in _finite_leaves(doc)
     assert doc["radius"] == 0.0 and doc["margin"] < -1e70  # far outside, and says by how much
 
