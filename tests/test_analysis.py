@@ -128,6 +128,7 @@ def test_analyze_terms_is_the_same_kernel(robots):
             tau_max=robot.tau_max.tolist(),
             direction=d,
             robot=robot.name,
+            actuators=robot.actuators,  # the URDF's speed limits flag the same states
         )
         assert a.to_dict() == b.to_dict()
 

@@ -152,16 +152,18 @@ def polytope_generators(
 ):
     """Generators ``J M^-1 L`` and centre of the polytopes of Eq. (12), on validated arrays.
 
-    ``JMinv (..., m, n)``, limits ``(n,)``, ``x_bias (..., m)``; returns
-    ``(G (..., m, n), center (..., m))`` with L the half-range of the limits
-    and the centre shifted by the torque at the middle of the range.
+    ``JMinv (..., m, n)``, limits ``(n,)`` (the same at every state) or
+    ``(..., n)`` (per state, e.g. :meth:`dynmanip.actuators.ActuatorModel.limits`),
+    ``x_bias (..., m)``; returns ``(G (..., m, n), center (..., m))`` with L
+    the half-range of the limits and the centre shifted by the torque at the
+    middle of the range.
     """
     # halves first: tau_max - tau_min overflows for limits near the largest float
-    gens = JMinv * (0.5 * tau_max - 0.5 * tau_min)
+    gens = JMinv * (0.5 * tau_max - 0.5 * tau_min)[..., None, :]
     mid = 0.5 * tau_min + 0.5 * tau_max
-    if not np.logical_or.reduce(mid):  # symmetric limits: the centre is the bias
+    if not mid.any():  # symmetric limits: the centre is the bias
         return gens, x_bias
-    return gens, x_bias + (JMinv @ mid[:, None])[..., 0]
+    return gens, x_bias + (JMinv @ mid[..., None])[..., 0]
 
 
 def checked_polytope_generators(

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,10 +25,11 @@ from .._validation import (
     check_torque_limits,
     check_vector,
 )
+from ..actuators import ActuatorModel
 from ..capability import AccelerationPolytope, empirical_beta
 from ..dynamics import BatchTerms, DynamicsTerms
 from ..ellipsoid import Ellipsoid
-from ..robot import torque_limits
+from ..robot import actuators_of, torque_limits
 from ._kernel import Evaluation, evaluate, states_per_call
 from ._results import BatchAnalysis, CapabilityAnalysis, DirectionalCapability
 
@@ -59,7 +61,45 @@ def _as_terms(terms: DynamicsTerms | BatchTerms) -> BatchTerms:
     return BatchTerms(**values)
 
 
-def _single(result: Evaluation, terms: DynamicsTerms, robot: str, d) -> CapabilityAnalysis:
+class _Actuation(NamedTuple):
+    """The actuators at N states: effective limits, friction torque, speed-limit flags."""
+
+    tau_min: NDArray[np.float64]  # (n,) when the same at every state, else (N, n)
+    tau_max: NDArray[np.float64]
+    tau_friction: NDArray[np.float64] | None  # (N, n); None without friction
+    over_speed: NDArray[np.bool_]  # (N, n)
+
+
+def _actuation(act: ActuatorModel | None, qd: NDArray[np.float64], lo, hi) -> _Actuation:
+    """The torque box and friction of the actuators ``act`` at the velocities ``qd (N, n)``.
+
+    Ideal actuators give the peak limits themselves, (n,), so that the kernel
+    runs exactly as without an actuator model.
+    """
+    if act is None:
+        return _Actuation(lo, hi, None, np.zeros(qd.shape, dtype=bool))
+    over = act.over_speed(qd)
+    if act.has_motor_lines:
+        lo, hi = act.limits(qd, lo, hi)
+    return _Actuation(lo, hi, act.friction(qd) if act.has_friction else None, over)
+
+
+def _evaluate(terms: BatchTerms, lo, hi, d, act: ActuatorModel | None, **kw):
+    a = _actuation(act, terms.qd, lo, hi)
+    return evaluate(terms, a.tau_min, a.tau_max, d, tau_friction=a.tau_friction, **kw), a
+
+
+def _check_actuators(actuators, n: int) -> ActuatorModel | None:
+    if actuators is None:
+        return None
+    if not isinstance(actuators, ActuatorModel) or actuators.n != n:
+        raise ValueError(f"actuators must be an ActuatorModel of {n} joints, got {actuators!r}")
+    return actuators
+
+
+def _single(
+    result: Evaluation, terms: DynamicsTerms, robot: str, d, a: _Actuation
+) -> CapabilityAnalysis:
     """Row 0 of an evaluation as a :class:`CapabilityAnalysis`."""
     P = result.polytopes.item(0, AccelerationPolytope)
     axes, radii = result.ellipsoid_axes[0], result.ellipsoid_radii[0]
@@ -83,6 +123,11 @@ def _single(result: Evaluation, terms: DynamicsTerms, robot: str, d) -> Capabili
         radius=max(0.0, margin) + 0.0,  # = acceleration_radius(polytope); no -0.0
         margin=margin,
         directional=directional,
+        tau_min=np.broadcast_to(a.tau_min, a.over_speed.shape)[0].copy(),
+        tau_max=np.broadcast_to(a.tau_max, a.over_speed.shape)[0].copy(),
+        x_fric=result.x_fric[0],
+        qd_within_limits=not bool(a.over_speed[0].any()),
+        over_speed_joints=tuple(int(j) for j in np.flatnonzero(a.over_speed[0])),
     )
 
 
@@ -93,6 +138,7 @@ def analyze_terms(
     tau_max: ArrayLike,
     direction: ArrayLike | None = None,
     robot: str = "",
+    actuators: ActuatorModel | None = None,
 ) -> CapabilityAnalysis:
     """The capability analysis from precomputed dynamics terms (plain arrays).
 
@@ -100,18 +146,21 @@ def analyze_terms(
     ----------
     terms : DynamicsTerms
     tau_min, tau_max : (n,) array_like
-        Torque limits.
+        Peak torque limits.
     direction : (m,) array_like, optional
         Direction for the directional capability.
     robot : str
         Name recorded in the result.
+    actuators : ActuatorModel, optional
+        Torque-speed lines, friction and speed limits (:mod:`dynmanip.actuators`),
+        applied at ``terms.qd``; ideal actuators by default.
     """
     stack = _as_terms(terms)
     n, m = stack.M.shape[-1], stack.J.shape[-2] if stack.J.ndim == 3 else 0
     lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
     d = None if direction is None else check_direction("direction", direction, m)
-    result = evaluate(stack, lo, hi, d)
-    return _single(result, stack[0], robot, d)
+    result, a = _evaluate(stack, lo, hi, d, _check_actuators(actuators, n))
+    return _single(result, stack[0], robot, d, a)
 
 
 def analyze(
@@ -145,8 +194,8 @@ def analyze(
     d = None if direction is None else check_direction("direction", direction, robot.m)
     lo, hi = torque_limits(robot)
     terms = robot.batch_terms(q[None], qd[None], check_input=False)
-    result = evaluate(terms, lo, hi, d)
-    return _single(result, terms[0], robot.name, d)
+    result, a = _evaluate(terms, lo, hi, d, actuators_of(robot))
+    return _single(result, terms[0], robot.name, d, a)
 
 
 def analyze_terms_batch(
@@ -158,6 +207,7 @@ def analyze_terms_batch(
     robot: str = "",
     facets: bool = True,
     polytopes: bool = False,
+    actuators: ActuatorModel | None = None,
 ) -> BatchAnalysis:
     """The batched analysis from precomputed dynamics terms (plain arrays, one chunk).
 
@@ -174,20 +224,24 @@ def analyze_terms_batch(
         Keep the packed facets.
     polytopes : bool, default False
         Keep the polytopes (a :class:`~dynmanip.zonotope.ZonotopeBatch`).
+    actuators : ActuatorModel, optional
+        Applied at ``terms.qd``; ideal actuators by default.
     """
     stack = _as_terms(terms)
     n = stack.M.shape[-1]
     m = stack.J.shape[-2] if stack.J.ndim == 3 else 0
     lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
     d = None if direction is None else check_direction("direction", direction, m)
-    return _batch(stack, lo, hi, d, robot, facets, polytopes)
+    act = _check_actuators(actuators, n)
+    return _batch(stack, lo, hi, d, robot, facets, polytopes, act)
 
 
 def _batch(
-    terms: BatchTerms, lo, hi, d, robot: str, facets: bool, polytopes: bool = False
+    terms: BatchTerms, lo, hi, d, robot: str, facets: bool, polytopes: bool = False, act=None
 ) -> BatchAnalysis:
-    r = evaluate(terms, lo, hi, d)
+    r, a = _evaluate(terms, lo, hi, d, act)
     P = r.polytopes
+    shape = a.over_speed.shape
     return build(
         BatchAnalysis,
         robot=robot,
@@ -210,6 +264,10 @@ def _batch(
         offsets=P.offsets if facets else None,
         generic=P.generic,
         polytopes=P if polytopes else None,
+        tau_min=np.broadcast_to(a.tau_min, shape),
+        tau_max=np.broadcast_to(a.tau_max, shape),
+        x_fric=r.x_fric,
+        qd_within_limits=~a.over_speed.any(axis=1),
     )
 
 
@@ -244,12 +302,13 @@ def iter_analyze_batch(
     )
     d = None if direction is None else check_direction("direction", direction, robot.m)
     lo, hi = torque_limits(robot)
+    act = actuators_of(robot)
     chunk_size = min(chunk_size, states_per_call(robot.m, robot.n))  # many joints: many facets
     for start in range(0, Q.shape[0], chunk_size):
         stop = min(start + chunk_size, Q.shape[0])
         terms = robot.batch_terms(Q[start:stop], QD[start:stop], check_input=False)
         try:
-            part = _batch(terms, lo, hi, d, robot.name, facets, polytopes)
+            part = _batch(terms, lo, hi, d, robot.name, facets, polytopes, act)
         except StateError as exc:  # name the state by its row of Q, not of the chunk
             raise exc.shifted(start, Q.shape[0]) from None
         yield start, part
@@ -314,7 +373,8 @@ def analyze_batch(
     if not parts:  # N = 0
         d = None if direction is None else check_direction("direction", direction, robot.m)
         terms = robot.batch_terms(Q, QD)
-        return _batch(terms, *torque_limits(robot), d, robot.name, facets, polytopes)
+        lo, hi = torque_limits(robot)
+        return _batch(terms, lo, hi, d, robot.name, facets, polytopes, actuators_of(robot))
     return BatchAnalysis.concatenate(parts)
 
 

@@ -8,9 +8,11 @@ thousands.  The steps, each a call into the module that owns the formula:
    :func:`dynmanip._validation.check_mass_matrix` -- finite terms of
    matching shapes, symmetric positive definite M;
 2. :func:`dynmanip.dynamics.acceleration_map` -- one batched solve for
-   ``J M^-1``; then ``x_vel`` (Eq. 6) and ``x_grav`` (Eq. 7);
+   ``J M^-1``; then ``x_vel`` (Eq. 6), ``x_grav`` (Eq. 7) and, with friction,
+   ``x_fric = -J M^-1 tau_f`` (:mod:`dynmanip.actuators`);
 3. :func:`dynmanip.capability.polytope_generators` -- ``J M^-1 L`` and the
-   centre of the polytope (Eq. 12);
+   centre of the polytope (Eq. 12), with limits the same at every state or
+   per state (motor torque-speed lines);
 4. one batched SVD of ``J M^-1 L`` -- the rank of every polytope and the
    weighted dynamic manipulability ellipsoids (Eqs. 13-17), through
    :func:`dynmanip.ellipsoid.principal_axes`;
@@ -67,6 +69,9 @@ class Evaluation(NamedTuple):
     Attributes
     ----------
     x_vel, x_grav, x_bias : (N, m) ndarray
+        ``x_bias = x_vel + x_grav + x_fric``.
+    x_fric : (N, m) ndarray
+        Friction bias ``-J M^-1 tau_f`` (zeros without friction).
     polytopes : ZonotopeBatch
         The acceleration polytopes (centre ``x_bias + J M^-1 (tau_min + tau_max) / 2``).
     ellipsoid_axes : (N, m, m) ndarray
@@ -81,6 +86,7 @@ class Evaluation(NamedTuple):
     x_vel: NDArray[np.float64]
     x_grav: NDArray[np.float64]
     x_bias: NDArray[np.float64]
+    x_fric: NDArray[np.float64]
     polytopes: ZonotopeBatch
     ellipsoid_axes: NDArray[np.float64]
     ellipsoid_radii: NDArray[np.float64]
@@ -95,6 +101,7 @@ def evaluate(
     direction: NDArray[np.float64] | None = None,
     *,
     vertices: bool = False,
+    tau_friction: NDArray[np.float64] | None = None,
 ) -> Evaluation:
     """The capability analysis of a stack of states from their dynamics terms.
 
@@ -102,12 +109,14 @@ def evaluate(
     ----------
     terms : BatchTerms
         N states; checked here.
-    tau_min, tau_max : (n,) ndarray
-        Validated torque limits.
+    tau_min, tau_max : (n,) or (N, n) ndarray
+        Validated torque limits, the same at every state or per state.
     direction : (m,) ndarray, optional
         Validated unit direction for the directional capability.
     vertices : bool
         Also enumerate the polytopes' vertices (and facet polygons in 3-D).
+    tau_friction : (N, n) ndarray, optional
+        Friction torques ``tau_f`` the actuators must supply; none by default.
 
     Returns
     -------
@@ -131,6 +140,11 @@ def evaluate(
         x_vel = velocity_bias_from_map(JMinv, terms.C, terms.jdot_qdot)
         x_grav = gravity_bias_from_map(JMinv, terms.G)
         x_bias = x_vel + x_grav
+        if tau_friction is None:
+            x_fric = np.zeros_like(x_bias)
+        else:
+            x_fric = -(JMinv @ tau_friction[..., None])[..., 0]
+            x_bias = x_bias + x_fric
         gens, center = polytope_generators(JMinv, tau_min, tau_max, x_bias)
     failure = range_failure(gens, center, x_vel, x_grav)
     if failure is not None:  # the diagnosis only on failure
@@ -153,6 +167,7 @@ def evaluate(
         x_vel=x_vel,
         x_grav=x_grav,
         x_bias=x_bias,
+        x_fric=x_fric,
         polytopes=polytopes,
         ellipsoid_axes=axes,
         ellipsoid_radii=radii,

@@ -50,7 +50,8 @@ class CapabilityAnalysis:
     terms : DynamicsTerms
         M, C, G, J, jdot_qdot and x at the state.
     x_vel, x_grav, x_bias : (m,) ndarray
-        Biases of Eqs. (6), (7) and (12), in m/s^2.
+        Biases of Eqs. (6), (7) and (12), in m/s^2; ``x_bias`` includes
+        ``x_fric``.
     polytope : AccelerationPolytope
         Acceleration polytope corrected for gravity and velocity.
     ellipsoid : Ellipsoid
@@ -65,6 +66,16 @@ class CapabilityAnalysis:
         Signed distance from zero acceleration to the polytope boundary.
     directional : DirectionalCapability or None
         Present when a direction was asked for.
+    tau_min, tau_max : (n,) ndarray
+        The torque limits in effect at this state (the peak limits cut by the
+        motors' torque-speed lines, :mod:`dynmanip.actuators`), N m.
+    x_fric : (m,) ndarray
+        Friction bias ``-J M^-1 tau_f`` (zero without friction), m/s^2.
+    qd_within_limits : bool
+        False when a joint moves faster than its speed limit (the analysis is
+        still of this state; the flag says the state is not admissible).
+    over_speed_joints : tuple of int
+        Indices (from 0) of the joints beyond their speed limits.
     """
 
     robot: str
@@ -78,10 +89,17 @@ class CapabilityAnalysis:
     radius: float
     margin: float
     directional: DirectionalCapability | None = None
+    tau_min: NDArray[np.float64] | None = None
+    tau_max: NDArray[np.float64] | None = None
+    x_fric: NDArray[np.float64] | None = None
+    qd_within_limits: bool = True
+    over_speed_joints: tuple[int, ...] = ()
 
     def __repr__(self) -> str:
         p = self.polytope
         extra = {} if self.directional is None else {"directional": self.directional.max}
+        if not self.qd_within_limits:
+            extra["over_speed_joints"] = self.over_speed_joints
         return summary_repr(
             self,
             robot=self.robot,
@@ -130,6 +148,12 @@ class CapabilityAnalysis:
             "radius": self.radius,
             "margin": self.margin,
         }
+        for key in ("tau_min", "tau_max", "x_fric"):
+            value = getattr(self, key)
+            if value is not None:
+                out[key] = value.tolist()
+        out["qd_within_limits"] = bool(self.qd_within_limits)
+        out["over_speed_joints"] = list(self.over_speed_joints)
         if self.directional is not None:
             out["directional"] = {
                 "direction": self.directional.direction.tolist(),
@@ -189,6 +213,12 @@ class BatchAnalysis:
     polytopes : ZonotopeBatch or None
         The polytopes themselves (with ``polytopes=True``):
         ``polytopes.item(i, AccelerationPolytope)`` is state i's.
+    tau_min, tau_max : (N, n) ndarray
+        Torque limits in effect at each state (:mod:`dynmanip.actuators`), N m.
+    x_fric : (N, m) ndarray
+        Friction bias ``-J M^-1 tau_f`` (included in ``x_bias``).
+    qd_within_limits : (N,) bool ndarray
+        False where a joint moves faster than its speed limit.
     """
 
     robot: str
@@ -211,6 +241,10 @@ class BatchAnalysis:
     offsets: NDArray[np.float64] | None
     generic: NDArray[np.bool_]
     polytopes: ZonotopeBatch | None = None
+    tau_min: NDArray[np.float64] | None = None
+    tau_max: NDArray[np.float64] | None = None
+    x_fric: NDArray[np.float64] | None = None
+    qd_within_limits: NDArray[np.bool_] | None = None
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
@@ -266,6 +300,15 @@ class BatchAnalysis:
         for j in range(self.ellipsoid_radii.shape[1]):
             cols[f"ellipsoid_radius_{j + 1}"] = self.ellipsoid_radii[:, j]
         cols["rank"] = self.rank
+        if self.x_fric is not None:
+            for j in range(self.x_fric.shape[1]):
+                cols[f"x_fric_{axes[j] if axes else j + 1}"] = self.x_fric[:, j]
+        for name in ("tau_min", "tau_max"):
+            arr = getattr(self, name)
+            for j in range(0 if arr is None else arr.shape[1]):
+                cols[f"{name}{j + 1}"] = arr[:, j]
+        if self.qd_within_limits is not None:
+            cols["qd_within_limits"] = self.qd_within_limits.astype(np.int64)
         return cols
 
     @classmethod

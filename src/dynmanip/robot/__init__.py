@@ -13,6 +13,7 @@ Planar chains use relative joint angles in the x-y plane with gravity along
 -y; URDF arms use the world frame with gravity along -z.
 """
 
+from ._actuation import actuators_of
 from ._catalog import describe_robots, example_robot_data_dir, load_robot, robot_names
 from ._models import RobotModelError
 from ._pinocchio import STANDARD_GRAVITY, Robot, parse_axes
@@ -34,6 +35,7 @@ __all__ = [
     "CHIACCHIO3_MASSES",
     "CHIACCHIO3_TAU_LIMITS",
     "STANDARD_GRAVITY",
+    "actuators_of",
     "PlanarChain",
     "Robot",
     "RobotModel",

@@ -6,6 +6,8 @@ import functools
 import os
 from dataclasses import dataclass
 
+from numpy.typing import ArrayLike
+
 from ._pinocchio import STANDARD_GRAVITY, Robot, RobotModelError
 from ._planar import chiacchio3
 
@@ -106,7 +108,16 @@ def describe_robots() -> dict[str, str]:
     return dict(sorted(_NAMED_ROBOTS.items()))
 
 
-def load_robot(name: str, *, gravity: float = STANDARD_GRAVITY, payload: float = 0.0) -> Robot:
+def load_robot(
+    name: str,
+    *,
+    gravity: float = STANDARD_GRAVITY,
+    payload: float = 0.0,
+    no_load_speed: ArrayLike | None = None,
+    viscous: ArrayLike | None = None,
+    coulomb: ArrayLike | None = None,
+    qd_limits: ArrayLike | None = None,
+) -> Robot:
     """A robot by name (see :func:`robot_names`).
 
     ``"chiacchio3"`` is built in.  The standard arms (``"panda"``, ``"ur5"``,
@@ -123,6 +134,9 @@ def load_robot(name: str, *, gravity: float = STANDARD_GRAVITY, payload: float =
         Gravitational acceleration in m/s^2.
     payload : float, default 0
         Point payload at the tip in kg (planar arms only).
+    no_load_speed, viscous, coulomb, qd_limits : float or (n,) array_like, optional
+        The actuator model (:meth:`Robot.with_actuators`); the standard arms'
+        ``qd_limits`` default to their URDF velocity limits.
 
     Returns
     -------
@@ -133,9 +147,16 @@ def load_robot(name: str, *, gravity: float = STANDARD_GRAVITY, payload: float =
     RobotModelError
         For an unknown name, or a standard arm without example-robot-data.
     """
+    given = {"no_load_speed": no_load_speed, "viscous": viscous, "coulomb": coulomb}
+    given["qd_limits"] = qd_limits
+    actuators = {k: v for k, v in given.items() if v is not None}
     if name == "chiacchio3":
-        return chiacchio3(gravity=gravity, payload=payload)
-    if name in _EXAMPLE_ARMS:
-        return _example_arm(name, gravity, payload)
+        robot = chiacchio3(gravity=gravity, payload=payload)
+    elif name in _EXAMPLE_ARMS:
+        robot = _example_arm(name, gravity, payload)
+    else:
+        robot = None
+    if robot is not None:
+        return robot.with_actuators(**actuators) if actuators else robot
     known = ", ".join(robot_names())
     raise RobotModelError(f"unknown robot {name!r}; known robots: {known} (or use --urdf)")

@@ -28,7 +28,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._records import build
 from .._validation import check_number, check_states, check_torque_limits, check_vector
+from ..actuators import ActuatorModel, actuator_model
 from ..dynamics import BatchTerms
+from ._actuation import Actuated, as_build, resolve_actuators, urdf_qd_limits
 from ._models import (
     RobotModelError,
     effort_limits,
@@ -69,7 +71,7 @@ def parse_axes(axes: str | Sequence[int]) -> tuple[int, ...]:
     return idx
 
 
-class Robot:
+class Robot(Actuated):
     """A serial arm with a task frame and actuator torque limits (pinocchio underneath).
 
     Satisfies :class:`~dynmanip.robot.RobotModel`.  Do not construct directly;
@@ -88,6 +90,8 @@ class Robot:
         Task-space dimension.
     tau_min, tau_max : (n,) ndarray
         Actuator torque limits in N m (N for prismatic joints).
+    actuators : ActuatorModel
+        Torque-speed lines, friction, joint-speed limits (:mod:`dynmanip.actuators`).
     frame : str
         Name of the end-effector frame.
     axes : tuple of int
@@ -111,6 +115,7 @@ class Robot:
         tau_min: NDArray[np.float64],
         tau_max: NDArray[np.float64],
         build: dict[str, Any],
+        actuators: ActuatorModel | None = None,
     ) -> None:
         pin = pinocchio()
         frame_id = frame_index(model, frame)
@@ -132,6 +137,7 @@ class Robot:
         self.m = len(self.axes)
         self._tau_min = _read_only(tau_min)
         self._tau_max = _read_only(tau_max)
+        self._actuators = actuator_model(self.n) if actuators is None else actuators
         self.gravity = float(np.hypot.reduce(model.gravity.linear))  # no overflow at 1e308
         self.joint_names = joint_names(model)
         lower = np.array(model.lowerPositionLimit, dtype=float)
@@ -181,6 +187,10 @@ class Robot:
         locked_joints: Sequence[str] = (),
         name: str | None = None,
         allow_invalid_inertia: bool = False,
+        no_load_speed: ArrayLike | None = None,
+        viscous: ArrayLike | None = None,
+        coulomb: ArrayLike | None = None,
+        qd_limits: ArrayLike | None = None,
     ) -> Robot:
         """Load a fixed-base arm from a URDF file.
 
@@ -215,6 +225,10 @@ class Robot:
         allow_invalid_inertia : bool, default False
             Load inertias that are not positive semi-definite or violate the
             triangle inequality instead of refusing the file.
+        no_load_speed, viscous, coulomb, qd_limits : float or (n,) array_like, optional
+            The actuator model (:func:`~dynmanip.actuators.actuator_model`): motor
+            torque-speed lines, friction and joint-speed limits; ``qd_limits`` by
+            default from the URDF ``velocity`` limits (none where 0 or absent).
 
         Raises
         ------
@@ -237,6 +251,12 @@ class Robot:
             tau_limits = effort_limits(model)
         lo, hi = check_torque_limits(model.nv, tau_limits, tau_min=tau_min, tau_max=tau_max)
         axes_idx = parse_axes(axes)
+        if qd_limits is None:
+            qd_limits = urdf_qd_limits(model)
+        act = resolve_actuators(
+            model.nv, lo, hi, no_load_speed=no_load_speed, viscous=viscous, coulomb=coulomb,
+            qd_limits=qd_limits,
+        )  # fmt: skip
         build = {
             "path": path,
             "frame": frame,
@@ -247,6 +267,7 @@ class Robot:
             "locked_joints": tuple(locked_joints),
             "name": name,
             "allow_invalid_inertia": bool(allow_invalid_inertia),
+            **as_build(act),
         }
         return cls(
             model,
@@ -256,6 +277,7 @@ class Robot:
             tau_min=lo,
             tau_max=hi,
             build=build,
+            actuators=act,
         )
 
     @classmethod

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_number, check_torque_limits, check_vector
+from ._actuation import as_build, resolve_actuators
 from ._models import build_planar_model
 from ._pinocchio import STANDARD_GRAVITY, Robot
 
@@ -106,6 +107,10 @@ def planar_chain(
     tau_max: ArrayLike | None = None,
     gravity: float = STANDARD_GRAVITY,
     name: str | None = None,
+    no_load_speed: ArrayLike | None = None,
+    viscous: ArrayLike | None = None,
+    coulomb: ArrayLike | None = None,
+    qd_limits: ArrayLike | None = None,
 ) -> PlanarChain:
     """Build a planar serial chain of uniform rods with revolute joints.
 
@@ -129,6 +134,8 @@ def planar_chain(
     gravity : float, default 9.81
         Gravitational acceleration in m/s^2 (acting along -y).
     name : str, optional
+    no_load_speed, viscous, coulomb, qd_limits : float or (n,) array_like, optional
+        The actuator model (:func:`~dynmanip.actuators.actuator_model`); ideal by default.
 
     Returns
     -------
@@ -151,6 +158,10 @@ def planar_chain(
     payload = check_number("payload", payload, minimum=0, unit="kg")
     n = lengths.size
     lo, hi = check_torque_limits(n, tau_limits, tau_min=tau_min, tau_max=tau_max)
+    act = resolve_actuators(
+        n, lo, hi, no_load_speed=no_load_speed, viscous=viscous, coulomb=coulomb,
+        qd_limits=qd_limits,
+    )  # fmt: skip
     label = name or f"planar{n}"
     model = build_planar_model(lengths, masses, payload, hi, gravity, label)
     build = {
@@ -161,6 +172,7 @@ def planar_chain(
         "tau_max": tuple(hi),
         "gravity": float(gravity),
         "name": name,
+        **as_build(act),
     }
     return PlanarChain(
         model,
@@ -171,6 +183,7 @@ def planar_chain(
         tau_min=lo,
         tau_max=hi,
         build=build,
+        actuators=act,
     )
 
 
