@@ -12,7 +12,12 @@ Actuator work is integrated with the same RK4 stages as the state,
 stage velocities, which (the torque being constant) is exactly
 ``tau_k . (q_{k+1} - q_k)``.  The energy balance ``E(t) - E(0) = W(t)`` then
 holds to the integrator's accuracy, which :attr:`Trajectory.energy_error`
-reports.  With zero torque the chiacchio3 arm with a 6.5 kg payload released
+reports.  A robot with an actuator model (:mod:`dynmanip.actuators`) saturates
+the torque at the box of its motors' torque-speed lines at each step's
+velocity, and its friction ``tau_f(qd)`` acts at every stage,
+``q_dd = M^-1 (tau - tau_f - C - G)``; the (negative) work of friction is
+integrated with the same stages (:attr:`Trajectory.friction_work`) and enters
+the balance.  With zero torque the chiacchio3 arm with a 6.5 kg payload released
 from the horizontal keeps its total energy to about 3e-7 of
 :func:`energy_scale` over 4 s at the default ``dt = 1 ms`` (see the tests).
 
@@ -33,7 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validation import MAX_STEPS, check_number, check_steps, check_vector
-from .robot import PlanarChain, torque_limits
+from .robot import PlanarChain, actuators_of, torque_limits
 from .states import States
 
 __all__ = [
@@ -89,7 +94,12 @@ class Trajectory(States):
     work : (k,) ndarray
         Actuator work done since ``t = 0`` in J.
     tau_min, tau_max : (n,) ndarray
-        The limits the torques were saturated at.
+        The peak limits the torques were saturated at.
+    tau_min_at, tau_max_at : (k, n) ndarray or None
+        With motor torque-speed lines: the limits at each sample's velocity
+        (which the torque was saturated at); None without.
+    friction_work : (k,) ndarray or None
+        With friction: the work friction has done since ``t = 0`` (<= 0), J.
     """
 
     robot: str
@@ -104,6 +114,9 @@ class Trajectory(States):
     work: NDArray[np.float64]
     tau_min: NDArray[np.float64]
     tau_max: NDArray[np.float64]
+    tau_min_at: NDArray[np.float64] | None = None
+    tau_max_at: NDArray[np.float64] | None = None
+    friction_work: NDArray[np.float64] | None = None
 
     @property
     def total(self) -> NDArray[np.float64]:
@@ -114,7 +127,8 @@ class Trajectory(States):
     def energy_error(self) -> NDArray[np.float64]:
         """Energy-balance residual ``E(t) - E(0) - W(t)`` in J, shape (k,); zero if exact."""
         total = self.total
-        return total - total[0] - self.work
+        lost = 0.0 if self.friction_work is None else self.friction_work
+        return total - total[0] - self.work - lost
 
     @property
     def saturated(self) -> NDArray[np.bool_]:
@@ -124,8 +138,10 @@ class Trajectory(States):
     @property
     def at_limit(self) -> NDArray[np.bool_]:
         """Where the applied torque sits on a limit (to 1e-9 of its range), shape (k, n)."""
+        lo = self.tau_min if self.tau_min_at is None else self.tau_min_at
+        hi = self.tau_max if self.tau_max_at is None else self.tau_max_at
         tol = 1e-9 * (self.tau_max - self.tau_min)
-        return (self.tau >= self.tau_max - tol) | (self.tau <= self.tau_min + tol)
+        return (self.tau >= hi - tol) | (self.tau <= lo + tol)
 
 
 def energy_scale(robot) -> float:
@@ -215,9 +231,16 @@ def simulate(
     steps = check_steps(duration, dt)  # at most MAX_STEPS (10^4 s at the default step)
     k = steps + 1
     lo, hi = torque_limits(robot)
+    act = actuators_of(robot)
+    lined, rubbing = act.has_motor_lines, act.has_friction
 
     def fd(q, qd, tau):
+        if rubbing:
+            tau = tau - act.friction(qd)
         return robot.forward_dynamics(q, qd, tau, check_input=False)
+
+    def rubbed(v) -> float:  # friction power tau_f . qd, W
+        return float(act.friction(v) @ v) if rubbing else 0.0
 
     def energies(q, qd):
         return (
@@ -234,17 +257,27 @@ def simulate(
     kin = np.empty(k)
     pot = np.empty(k)
     work = np.empty(k)
-    w = 0.0
+    lo_log = np.empty((k, n)) if lined else None
+    hi_log = np.empty((k, n)) if lined else None
+    lost_log = np.empty(k) if rubbing else None
+    w = lost = 0.0
     half = 0.5 * dt
     sixth = dt / 6.0
     for i in range(k):
         t = float(t_log[i])
         cmd = _torque(policy, t, q, qd, n)
-        tau = np.minimum(np.maximum(cmd, lo), hi)
+        if lined:
+            lo_i, hi_i = _motor_box(act, qd, lo, hi, t)
+            lo_log[i], hi_log[i] = lo_i, hi_i
+            tau = np.minimum(np.maximum(cmd, lo_i), hi_i)
+        else:
+            tau = np.minimum(np.maximum(cmd, lo), hi)
         k1v = fd(q, qd, tau)
         q_log[i], qd_log[i], tau_log[i], cmd_log[i], qdd_log[i] = q, qd, tau, cmd, k1v
         kin[i], pot[i] = energies(q, qd)
         work[i] = w
+        if rubbing:
+            lost_log[i] = lost
         if i == steps:
             break
         v2 = qd + half * k1v
@@ -255,6 +288,8 @@ def simulate(
         k4v = fd(q + dt * v3, v4, tau)
         dq = sixth * (qd + 2.0 * v2 + 2.0 * v3 + v4)
         w += float(tau @ dq)
+        if rubbing:  # the same stages: dt/6 (P1 + 2 P2 + 2 P3 + P4), P = -tau_f . qd
+            lost -= sixth * (rubbed(qd) + 2.0 * rubbed(v2) + 2.0 * rubbed(v3) + rubbed(v4))
         q = q + dq
         qd = qd + sixth * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
         if not math.isfinite(w + float(qd.sum())):  # NaN/inf propagate into both
@@ -281,7 +316,21 @@ def simulate(
         work=work,
         tau_min=lo,
         tau_max=hi,
+        tau_min_at=lo_log,
+        tau_max_at=hi_log,
+        friction_work=lost_log,
     )
+
+
+def _motor_box(act, qd, lo, hi, t: float):
+    """The torque box of the motors at the velocity ``qd`` (n,), or why there is none."""
+    from ._validation import StateError
+
+    try:
+        box_lo, box_hi = act.limits(qd[None], lo, hi)
+    except StateError as exc:
+        raise ValueError(f"at t = {t:.4f} s: {exc.reason}") from None
+    return box_lo[0], box_hi[0]
 
 
 def _torque(policy: Policy, t: float, q, qd, n: int) -> NDArray[np.float64]:
@@ -365,7 +414,12 @@ def analyze_trajectory(robot, traj: Trajectory) -> TrajectoryAnalysis:
         raise ValueError(f"traj was simulated with {traj.robot!r}, not {robot.name!r}")
     terms = robot.batch_terms(traj.q, traj.qd)
     res = analyze_terms_batch(
-        terms, tau_min=robot.tau_min, tau_max=robot.tau_max, robot=robot.name, polytopes=True
+        terms,
+        tau_min=robot.tau_min,
+        tau_max=robot.tau_max,
+        robot=robot.name,
+        polytopes=True,
+        actuators=actuators_of(robot),
     )
     P = res.polytopes
     gaps = P.offsets - (P.normals @ traj.xdd[:, :, None])[:, :, 0]

@@ -89,9 +89,11 @@ def _evaluate(robot, qs, d, drive, speed) -> list[_Eval]:
     the self-motion velocity there: two batched analyses (the kernel of
     :func:`~dynmanip.analyze_batch`)."""
     from ..analysis import analyze_terms_batch
+    from ..robot import actuators_of
 
     k, n = qs.shape
     limits = {"tau_min": robot.tau_min, "tau_max": robot.tau_max, "direction": d}
+    limits["actuators"] = actuators_of(robot)  # torque-speed lines and friction at each qd
     rest = robot.batch_terms(qs)
     static = analyze_terms_batch(rest, **limits, facets=False, polytopes=True)
     qd = np.full((k, n), np.nan)

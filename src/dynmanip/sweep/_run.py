@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import MAX_BINS, MAX_WORST, check_count, check_timeout
 from ..analysis import DEFAULT_CHUNK_SIZE, analyze_terms_batch
+from ..robot import actuators_of
 from ._cluster import on_cluster
 from ._spec import SweepSpec, sweep_spec
 from ._stats import SweepResult, SweepStats
@@ -23,11 +24,16 @@ def _radii(robot, Q, QD, chunk_size):
     """r* moving and at rest; the rest pass reuses M, G, J (only C and J_dot qd vanish)."""
     moving, static = np.empty(Q.shape[0]), np.empty(Q.shape[0])
     limits = {"tau_min": robot.tau_min, "tau_max": robot.tau_max, "facets": False}
+    limits["actuators"] = actuators_of(robot)  # torque-speed lines and friction at each qd
     for start in range(0, Q.shape[0], chunk_size):
         rows = slice(start, start + chunk_size)
         terms = robot.batch_terms(Q[rows], QD[rows], check_input=False)
         moving[rows] = analyze_terms_batch(terms, **limits).radius
-        at_rest = terms.replace(C=np.zeros_like(terms.C), jdot_qdot=np.zeros_like(terms.jdot_qdot))
+        at_rest = terms.replace(
+            qd=np.zeros_like(terms.qd),
+            C=np.zeros_like(terms.C),
+            jdot_qdot=np.zeros_like(terms.jdot_qdot),
+        )
         static[rows] = analyze_terms_batch(at_rest, **limits).radius
     return moving, static
 
