@@ -30,6 +30,7 @@ Everything but :func:`velocity_hessians`, :func:`velocity_analysis` and
 speeds in rad/s, accelerations in m/s^2.
 """
 
+from ._along import RobustnessAlongStates, robustness_along
 from ._analysis import VelocityAnalysis, velocity_analysis
 from ._beta import (
     BETA_RTOL,
@@ -49,10 +50,8 @@ from ._hessians import (
     x_vel_from_hessians,
 )
 from ._robustness import (
-    RobustnessAlongStates,
     VelocityRobustness,
     robust_polygon,
-    robustness_along,
     velocity_robustness,
 )
 

@@ -10,15 +10,12 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import check_fraction, check_joint_vector
 from ..capability import AccelerationPolytope
 from ..dynamics import gravity_bias
+from ..robot import actuators_of, torque_limits
+from ._along import stationary_polytopes
 from ._beta import BETA_RTOL, VelocityMap, velocity_map
 from ._bias_set import VelocityBiasSet, velocity_bias_set
 from ._hessians import scale_hessians, velocity_hessians
-from ._robustness import (
-    VelocityRobustness,
-    check_qd_scale,
-    robustness_from_polytope,
-    stationary_polytopes,
-)
+from ._robustness import VelocityRobustness, check_qd_scale, robustness_from_polytope
 
 __all__ = ["VelocityAnalysis", "velocity_analysis"]
 
@@ -49,7 +46,11 @@ class VelocityAnalysis:
     polytope : AccelerationPolytope
         The stationary polytope (gravity bias only).
     robustness : VelocityRobustness
-        r*(q, v), safe speed, zero speed.
+        r*(q, v), safe speed, zero speed, with ideal actuators (the paper's).
+    robustness_actuators : VelocityRobustness or None
+        The same with the robot's actuators (:mod:`dynmanip.actuators`): motor
+        torque-speed lines and friction lower the radius and the speeds.  The
+        same object as ``robustness`` when the actuators are ideal.
     """
 
     robot: str
@@ -63,17 +64,32 @@ class VelocityAnalysis:
     map: VelocityMap
     polytope: AccelerationPolytope
     robustness: VelocityRobustness
+    robustness_actuators: VelocityRobustness | None = None
 
     def bias_set(self, speed: float = 1.0, *, num: int = 720) -> VelocityBiasSet:
         """The velocity-bias set at ``speed``; see :func:`velocity_bias_set`."""
         return velocity_bias_set(self.H, speed=speed, num=num)
+
+    def _actuated_dict(self, speed: float) -> dict:
+        """The ``*_actuators`` keys: the radius and speeds with the robot's actuators."""
+        rob = self.robustness if self.robustness_actuators is None else self.robustness_actuators
+        return {
+            "robust_radius_actuators": rob.radius(speed),
+            "robust_radius_at_speed_actuators": rob.radius_at_speed(speed),
+            "safe_speed_actuators": rob.safe_speed,
+            "zero_speed_actuators": rob.zero_speed,
+            "empty_speed": rob.empty_speed,
+        }
 
     def to_dict(self, speed: float = 1.0) -> dict:
         """The JSON form printed by ``dynmanip velocity --json``.
 
         Keys include ``H`` (m x n x n), ``beta``, ``robust_radius`` (at
         ``speed``), ``stationary_radius``, ``safe_speed`` and ``zero_speed``
-        (inf is written as null by the CLI).
+        (ideal actuators), the same with the robot's actuators
+        (``robust_radius_actuators``, ``safe_speed_actuators``,
+        ``zero_speed_actuators``, ``empty_speed``) (inf is written as null by
+        the CLI).
         """
         rob, b = self.robustness, self.map.beta
         return {
@@ -105,6 +121,7 @@ class VelocityAnalysis:
             "fraction": rob.fraction,
             "safe_speed": rob.safe_speed,
             "zero_speed": rob.zero_speed,
+            **self._actuated_dict(speed),
             "facets": {
                 "normals": rob.normals.tolist(),
                 "offsets": rob.offsets.tolist(),
@@ -153,6 +170,11 @@ def velocity_analysis(
         H = scale_hessians(H, scale)
     terms = robot.batch_terms(q[None])[0]  # at rest
     (P0,) = stationary_polytopes(robot, q[None])
+    rob = robustness_from_polytope(P0, H, fraction)
+    act = actuators_of(robot)
+    rob_act = rob
+    if not act.ideal:
+        rob_act = robustness_from_polytope(P0, H, fraction, (act, *torque_limits(robot), scale))
     return VelocityAnalysis(
         robot=robot.name,
         q=q,
@@ -164,5 +186,6 @@ def velocity_analysis(
         H=H,
         map=velocity_map(H, rtol=rtol),
         polytope=P0,
-        robustness=robustness_from_polytope(P0, H, fraction),
+        robustness=rob,
+        robustness_actuators=rob_act,
     )

@@ -1,10 +1,9 @@
-"""The velocity-robust acceleration radius r*(q, v), the safe and zero speeds, and the
-a priori bound against the actual r* along a sequence of states."""
+"""The velocity-robust acceleration radius r*(q, v) and the safe and zero speeds at q."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -12,23 +11,19 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import (
     as_real_array,
     check_fraction,
-    check_states,
     check_torque_limits,
     check_vector,
 )
 from ..capability import ACCELERATION_RANGE, AccelerationPolytope, acceleration_polytope
 from ..dynamics import torque_to_acceleration
-from ._beta import tight_beta
-from ._hessians import check_hessians, combine, scale_hessians, velocity_hessians
+from ._actuated import actuated_speed, facet_rates
+from ._hessians import check_hessians, combine
 
 __all__ = [
-    "RobustnessAlongStates",
     "VelocityRobustness",
     "check_qd_scale",
     "robust_polygon",
-    "robustness_along",
     "robustness_from_polytope",
-    "stationary_polytopes",
     "velocity_robustness",
 ]
 
@@ -78,6 +73,15 @@ class VelocityRobustness:
         Smallest v with ``r*(q, v) = 0`` (inf / 0 likewise).
     flat : bool
         True for a rank-deficient polytope (no interior, every radius 0).
+    facet_rates, facet_coulomb : (f,) ndarray or None
+        With real actuators (:mod:`._actuated`): the rate beta_i (m/s^2 per
+        rad/s) at which motor lines and viscous friction can lower facet i's
+        offset, and the most Coulomb friction can lower it (m/s^2).  None for
+        ideal actuators, where every radius and speed is exact; with them the
+        radii are certified lower bounds.
+    empty_speed : float
+        The speed from which some joint's torque box can be empty (inf for
+        ideal actuators); every radius is 0 from there on.
     """
 
     normals: NDArray[np.float64]
@@ -89,6 +93,22 @@ class VelocityRobustness:
     safe_speed: float
     zero_speed: float
     flat: bool
+    facet_rates: NDArray[np.float64] | None = None
+    facet_coulomb: NDArray[np.float64] | None = None
+    empty_speed: float = math.inf
+
+    @property
+    def actuated(self) -> bool:
+        """True when real actuators (motor lines, friction) enter the radii."""
+        return self.facet_rates is not None
+
+    def _actuated_offsets(self, v, worst):
+        """``worst`` (..., f) lowered by the actuators at speeds v: ``- v beta - c [v > 0]``."""
+        if not self.actuated:
+            return worst
+        drop = np.multiply.outer(v, self.facet_rates)
+        drop = drop + np.multiply.outer(v > 0, self.facet_coulomb)
+        return np.where(np.asarray(v >= self.empty_speed)[..., None], -np.inf, worst - drop)
 
     def _speeds(self, speed) -> NDArray[np.float64]:
         v = as_real_array("speed", speed)
@@ -122,7 +142,7 @@ class VelocityRobustness:
             out = np.zeros_like(v)
         else:
             worst = self.offsets + self._shifts(v, np.minimum(0.0, self.facet_eigenvalues))
-            out = np.maximum(0.0, worst.min(axis=-1))
+            out = np.maximum(0.0, self._actuated_offsets(v, worst).min(axis=-1))
         return float(out) if out.ndim == 0 else out
 
     def radius_at_speed(self, speed: ArrayLike) -> float | NDArray[np.float64]:
@@ -138,7 +158,7 @@ class VelocityRobustness:
             out = np.zeros_like(v)
         else:
             worst = self.offsets + self._shifts(v, self.facet_eigenvalues)
-            out = np.maximum(0.0, worst.min(axis=-1))
+            out = np.maximum(0.0, self._actuated_offsets(v, worst).min(axis=-1))
         return float(out) if out.ndim == 0 else out
 
     def robust_offsets(self, speed: float) -> NDArray[np.float64]:
@@ -149,7 +169,8 @@ class VelocityRobustness:
         available whatever the joint velocity of norm at most v.
         """
         v = self._speeds(float(speed))
-        return self.offsets + self._shifts(v, np.minimum(0.0, self.facet_eigenvalues))
+        worst = self.offsets + self._shifts(v, np.minimum(0.0, self.facet_eigenvalues))
+        return self._actuated_offsets(v, worst)
 
     def worst_qd(self, speed: float) -> NDArray[np.float64]:
         """A joint velocity with ``|qd| <= v`` whose polytope has radius ``radius(v)``, (n,)."""
@@ -175,6 +196,12 @@ class VelocityRobustness:
 
 
 def _speed_for(rob: VelocityRobustness, fraction: float) -> float:
+    if rob.actuated:
+        return actuated_speed(
+            rob.offsets, rob.facet_eigenvalues, rob.facet_rates, rob.facet_coulomb,
+            rob.empty_speed, rob.stationary_radius, rob.flat, fraction,
+            _eig_tol(rob.facet_eigenvalues),
+        )  # fmt: skip
     return _closed_form_speed(
         rob.offsets, rob.facet_eigenvalues, rob.stationary_radius, rob.flat, fraction
     )
@@ -261,12 +288,28 @@ def velocity_robustness(
     return robustness_from_polytope(P0, H, fraction)
 
 
-def robustness_from_polytope(P0: AccelerationPolytope, H, fraction: float) -> VelocityRobustness:
-    """The :class:`VelocityRobustness` of the stationary polytope ``P0`` under Hessians ``H``."""
+def robustness_from_polytope(
+    P0: AccelerationPolytope, H, fraction: float, actuated=None
+) -> VelocityRobustness:
+    """The :class:`VelocityRobustness` of the stationary polytope ``P0`` under Hessians ``H``.
+
+    ``actuated``, optional: ``(actuators, tau_min, tau_max, qd_scale)`` of real
+    actuators (:mod:`._actuated`); ignored when the actuators are ideal.
+    """
     w, V = np.linalg.eigh(combine(H, P0.normals))
     lam = w[:, 0].copy()
     flat = bool(P0.is_flat)
     r0 = 0.0 if flat else max(0.0, float(P0.offsets.min()))
+    if actuated is not None and not actuated[0].ideal:
+        act, lo, hi, scale = actuated
+        beta, coul, empty = facet_rates(P0.normals, P0.generators, act, lo, hi, scale)
+        rob = VelocityRobustness(
+            normals=P0.normals, offsets=P0.offsets, facet_eigenvalues=lam,
+            facet_qd=V[:, :, 0].copy(), stationary_radius=r0, fraction=fraction,
+            safe_speed=0.0, zero_speed=0.0, flat=flat, facet_rates=beta,
+            facet_coulomb=coul, empty_speed=empty,
+        )  # fmt: skip
+        return replace(rob, safe_speed=_speed_for(rob, fraction), zero_speed=_speed_for(rob, 0.0))
     return VelocityRobustness(
         normals=P0.normals,
         offsets=P0.offsets,
@@ -306,151 +349,3 @@ def robust_polygon(rob: VelocityRobustness, speed: float) -> NDArray[np.float64]
     off = rob.robust_offsets(speed)
     bound = 10.0 * max(1.0, float(np.abs(rob.offsets).max()))
     return _clip_halfplanes(rob.normals, off, bound)
-
-
-@dataclass(frozen=True)
-class RobustnessAlongStates:
-    """The a priori velocity-robust radius against the actual r* along states.
-
-    Attributes
-    ----------
-    speed : (T,) ndarray
-        ``|qd_t|`` (or ``|qd_t / qd_scale|``).
-    actual_radius : (T,) ndarray
-        r* of the polytope at the state (q_t, qd_t), computed directly from
-        Eq. (12) with ``x_bias = x_vel + x_grav`` (a posteriori).
-    robust_radius : (T,) ndarray
-        r*(q_t, speed_t): the bound for every ``|qd| <= speed_t`` (a priori).
-    robust_radius_at_speed : (T,) ndarray
-        The bound for every ``|qd| = speed_t``; ``robust <= at_speed <= actual``.
-    stationary_radius : (T,) ndarray
-        r*(q_t, 0).
-    x_vel_norm : (T,) ndarray
-        ``|x_vel(q_t, qd_t)|``.
-    safe_speed, zero_speed : (T,) ndarray
-        At each q_t (inf where velocity never reduces the radius).
-    beta : (T,) ndarray or None
-        Tight beta(q_t), when asked for.
-    fraction : float
-    """
-
-    speed: NDArray[np.float64]
-    actual_radius: NDArray[np.float64]
-    robust_radius: NDArray[np.float64]
-    robust_radius_at_speed: NDArray[np.float64]
-    stationary_radius: NDArray[np.float64]
-    x_vel_norm: NDArray[np.float64]
-    safe_speed: NDArray[np.float64]
-    zero_speed: NDArray[np.float64]
-    beta: NDArray[np.float64] | None
-    fraction: float
-
-    @property
-    def margin(self) -> NDArray[np.float64]:
-        """``actual_radius - robust_radius`` (never negative, up to round-off), shape (T,)."""
-        return self.actual_radius - self.robust_radius
-
-    def violations(self, atol: float = 1e-9) -> int:
-        """Number of states where the actual r* falls below the a priori bound by > atol.
-
-        Checked against ``robust_radius_at_speed`` (the bound for ``|qd|`` exactly
-        the state's speed), the tighter of the two bounds; ``atol`` is relative
-        to the largest stationary radius.
-        """
-        scale = max(1.0, float(np.max(self.stationary_radius, initial=0.0)))
-        return int(np.sum(self.actual_radius < self.robust_radius_at_speed - atol * scale))
-
-    def columns(self) -> dict:
-        """Columns for :func:`~dynmanip.report.write_csv`."""
-        cols = {
-            "speed": self.speed,
-            "actual_radius": self.actual_radius,
-            "robust_radius": self.robust_radius,
-            "robust_radius_at_speed": self.robust_radius_at_speed,
-            "stationary_radius": self.stationary_radius,
-            "x_vel_norm": self.x_vel_norm,
-            "safe_speed": self.safe_speed,
-            "zero_speed": self.zero_speed,
-        }
-        if self.beta is not None:
-            cols["beta"] = self.beta
-        return cols
-
-
-def robustness_along(
-    robot,
-    Q: ArrayLike,
-    QD: ArrayLike,
-    *,
-    fraction: float = 0.5,
-    qd_scale: ArrayLike | None = None,
-    with_beta: bool = False,
-) -> RobustnessAlongStates:
-    """A priori meets a posteriori: robust radius at the current speed vs the actual r*.
-
-    For each state (q_t, qd_t) computes the actual acceleration radius of the
-    polytope at that state (Eq. (12), the library's direct route) and the
-    velocity-robust radius r*(q_t, |qd_t|) from H_k(q_t) (this module).  By
-    construction the actual value can never fall below the bound; the result
-    lets you check it (:meth:`RobustnessAlongStates.violations`) and plot it.
-
-    Parameters
-    ----------
-    robot : RobotModel
-    Q, QD : (T, n) array_like
-        Joint positions and velocities, one state per row.
-    fraction : float, default 0.5
-        For the safe speed at each q_t.
-    qd_scale : (n,) array_like, optional
-        Per-joint velocity scale (speed = ``|qd / qd_scale|``).
-    with_beta : bool, default False
-        Also compute the tight beta(q_t) (slower: one sphere search per state).
-
-    Returns
-    -------
-    RobustnessAlongStates
-    """
-    from ..analysis import analyze_batch
-
-    Q, QD = check_states(robot.n, Q, QD)
-    if Q.shape[0] == 0:
-        raise ValueError("Q must contain at least one state")
-    scale = check_qd_scale(qd_scale, robot.n)
-    fraction = check_fraction("fraction", fraction)
-    actual = analyze_batch(robot, Q, QD, facets=False)  # the a posteriori r*, in one pass
-    # The a priori side depends on q only: once per run of equal configurations.
-    new = np.ones(Q.shape[0], dtype=bool)
-    new[1:] = np.any(Q[1:] != Q[:-1], axis=1)
-    starts = np.flatnonzero(new)
-    run = np.cumsum(new) - 1
-    robs, betas = [], []
-    for q, P0 in zip(Q[starts], stationary_polytopes(robot, Q[starts])):
-        H = velocity_hessians(robot, q)
-        if scale is not None:
-            H = scale_hessians(H, scale)
-        robs.append(robustness_from_polytope(P0, H, fraction))
-        betas.append(tight_beta(H, rtol=1e-6).beta if with_beta else np.nan)
-    speed = np.linalg.norm(QD if scale is None else QD / scale, axis=1)
-    per_state = [robs[r] for r in run]
-    return RobustnessAlongStates(
-        speed=speed,
-        actual_radius=actual.radius,
-        robust_radius=np.array([rob.radius(v) for rob, v in zip(per_state, speed)]),
-        robust_radius_at_speed=np.array(
-            [rob.radius_at_speed(v) for rob, v in zip(per_state, speed)]
-        ),
-        stationary_radius=np.array([rob.stationary_radius for rob in per_state]),
-        x_vel_norm=np.linalg.norm(actual.x_vel, axis=1),
-        safe_speed=np.array([rob.safe_speed for rob in per_state]),
-        zero_speed=np.array([rob.zero_speed for rob in per_state]),
-        beta=np.array(betas)[run] if with_beta else None,
-        fraction=fraction,
-    )
-
-
-def stationary_polytopes(robot, Q: NDArray[np.float64]) -> list[AccelerationPolytope]:
-    """The polytopes at rest (gravity bias only) at the configurations ``Q (K, n)``, batched."""
-    from ..analysis import analyze_batch
-
-    P = analyze_batch(robot, Q, facets=False, polytopes=True).polytopes
-    return [P.item(i, AccelerationPolytope) for i in range(len(P))]
