@@ -15,6 +15,7 @@ KEYS = {
     "robot", "q", "qd", "M", "C", "G", "J", "jdot_qdot", "x_vel", "x_grav", "x_bias",
     "polytope", "ellipsoid", "ellipsoid_gravity_only", "radius", "margin",
 }  # fmt: skip
+KEYS |= {"tau_min", "tau_max", "x_fric", "qd_within_limits", "over_speed_joints"}  # issue 11
 
 
 def run_cli(capsys, *args):

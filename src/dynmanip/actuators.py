@@ -119,7 +119,7 @@ class ActuatorModel:
         return QD
 
     def limits(
-        self, qd: ArrayLike, tau_min: ArrayLike, tau_max: ArrayLike
+        self, qd: ArrayLike, tau_min: ArrayLike, tau_max: ArrayLike, *, empty: str = "raise"
     ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """The torque box at the joint velocities ``qd (N, n)``: ``(tau_min(qd), tau_max(qd))``.
 
@@ -128,6 +128,11 @@ class ActuatorModel:
         qd : (N, n) array_like
         tau_min, tau_max : (n,) array_like
             The peak limits (validated, ``tau_min < tau_max``).
+        empty : {"raise", "brake"}
+            What an empty box gives: a :class:`StateError` (an analysis: there
+            is no polytope), or the box as it closed, the single torque of
+            peak braking -- ``tau_min`` moving forwards, ``tau_max`` backwards
+            (a simulation, whose speeds are reached rather than chosen).
 
         Returns
         -------
@@ -140,7 +145,7 @@ class ActuatorModel:
         ValueError
             If a joint with a motor line has ``tau_min > 0`` or ``tau_max < 0``.
         StateError
-            Naming the first state, joint and speed where the box is empty
+            Naming the first state, joint (numbered from 1) and speed where the box is empty
             (``tau_max(qd) <= tau_min(qd)``: from ``|qd| = 2 omega0`` for
             symmetric limits).
         """
@@ -154,21 +159,24 @@ class ActuatorModel:
         if wrong.any():
             j = int(np.flatnonzero(wrong)[0])
             raise ValueError(
-                f"joint {j} has a torque-speed line (no_load_speed {self.no_load_speed[j]:g}) "
+                f"joint {j + 1} has a torque-speed line (no_load_speed {self.no_load_speed[j]:g}) "
                 f"but its limits [{lo[j]:g}, {hi[j]:g}] do not contain 0; the line scales the "
                 "peak torque of each direction, so tau_min <= 0 <= tau_max is needed"
             )
         ratio = QD / self.no_load_speed  # 0 where omega0 = inf
         lo_qd = lo * np.minimum(1.0, 1.0 + ratio)
         hi_qd = hi * np.minimum(1.0, 1.0 - ratio)
-        empty = hi_qd <= lo_qd
-        if empty.any():
-            flat = empty.reshape(-1, self.n)
+        closed = hi_qd <= lo_qd
+        if closed.any() and empty == "brake":
+            brake = np.where(QD > 0, lo, hi) * np.ones_like(QD)
+            return np.where(closed, brake, lo_qd), np.where(closed, brake, hi_qd)
+        if closed.any():
+            flat = closed.reshape(-1, self.n)
             i, j = (int(k) for k in np.argwhere(flat)[0])
             v = float(QD.reshape(-1, self.n)[i, j])
             w0 = float(self.no_load_speed[j])
             raise StateError(
-                f"joint {j} moves at qd = {v:g} rad/s, where its motor (no-load speed "
+                f"joint {j + 1} moves at qd = {v:g} rad/s, where its motor (no-load speed "
                 f"{w0:g} rad/s) has no torque left: tau_max(qd) = "
                 f"{float(hi_qd.reshape(-1, self.n)[i, j]):g} <= tau_min(qd) = "
                 f"{float(lo_qd.reshape(-1, self.n)[i, j]):g} (the box is empty from "

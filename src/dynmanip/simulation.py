@@ -14,7 +14,8 @@ stage velocities, which (the torque being constant) is exactly
 holds to the integrator's accuracy, which :attr:`Trajectory.energy_error`
 reports.  A robot with an actuator model (:mod:`dynmanip.actuators`) saturates
 the torque at the box of its motors' torque-speed lines at each step's
-velocity, and its friction ``tau_f(qd)`` acts at every stage,
+velocity (a joint driven past the speed where its box closes gets its peak
+braking torque), and its friction ``tau_f(qd)`` acts at every stage,
 ``q_dd = M^-1 (tau - tau_f - C - G)``; the (negative) work of friction is
 integrated with the same stages (:attr:`Trajectory.friction_work`) and enters
 the balance.  With zero torque the chiacchio3 arm with a 6.5 kg payload released
@@ -267,7 +268,7 @@ def simulate(
         t = float(t_log[i])
         cmd = _torque(policy, t, q, qd, n)
         if lined:
-            lo_i, hi_i = _motor_box(act, qd, lo, hi, t)
+            lo_i, hi_i = _motor_box(act, qd, lo, hi)
             lo_log[i], hi_log[i] = lo_i, hi_i
             tau = np.minimum(np.maximum(cmd, lo_i), hi_i)
         else:
@@ -322,14 +323,9 @@ def simulate(
     )
 
 
-def _motor_box(act, qd, lo, hi, t: float):
-    """The torque box of the motors at the velocity ``qd`` (n,), or why there is none."""
-    from ._validation import StateError
-
-    try:
-        box_lo, box_hi = act.limits(qd[None], lo, hi)
-    except StateError as exc:
-        raise ValueError(f"at t = {t:.4f} s: {exc.reason}") from None
+def _motor_box(act, qd, lo, hi):
+    """The torque box of the motors at the velocity ``qd`` (n,); peak braking where it closed."""
+    box_lo, box_hi = act.limits(qd[None], lo, hi, empty="brake")
     return box_lo[0], box_hi[0]
 
 

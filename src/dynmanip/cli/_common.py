@@ -21,6 +21,8 @@ __all__ = [
     "OutputDir",
     "parse_vector",
     "add_robot_arguments",
+    "add_actuator_arguments",
+    "with_actuators_from_args",
     "robot_from_args",
     "vector_arg",
     "number_arg",
@@ -39,13 +41,15 @@ class CLIError(ValueError):
     """A user error reported as one line on stderr with exit status 2."""
 
 
-def parse_vector(text: str, name: str | None = "vector") -> np.ndarray:
+def parse_vector(text: str, name: str | None = "vector", *, finite: bool = True) -> np.ndarray:
     """Parse ``"1.5,-0.2, 3"`` (commas and/or spaces) into a finite float vector.
 
     Each entry follows the package's one number grammar
     (:func:`dynmanip._grammar.parse_number`, shared with the CSV reader):
     decimal literals and multiples of pi such as ``pi/2`` or ``-pi/2``.
-    Error messages start with ``name:`` unless ``name`` is None.
+    Error messages start with ``name:`` unless ``name`` is None.  With
+    ``finite=False`` the words ``inf`` and ``nan`` pass, for an option whose
+    own check names its range.
     """
     from .._grammar import parse_number
 
@@ -59,18 +63,18 @@ def parse_vector(text: str, name: str | None = "vector") -> np.ndarray:
     values = []
     for p in (p for f in fields for p in f.split()):
         try:
-            values.append(parse_number(p))
+            values.append(parse_number(p, finite=finite))
         except ValueError as exc:
             raise CLIError(f"{where}{exc} (in {shown!r})") from None
     return np.array(values, dtype=float)
 
 
-def vector_arg(name: str):
+def vector_arg(name: str, *, finite: bool = True):
     """An argparse ``type=`` that parses a vector and names the option on error."""
 
     def convert(text: str) -> np.ndarray:
         try:
-            return parse_vector(text, None)  # argparse prefixes "argument NAME:"
+            return parse_vector(text, None, finite=finite)  # argparse prefixes "argument NAME:"
         except CLIError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -125,8 +129,66 @@ def option_names(parser: argparse.ArgumentParser, **aliases: str) -> dict[str, s
     return names
 
 
-def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--robot`` / ``--urdf --frame`` and the model options to a subcommand."""
+def add_actuator_arguments(parser, *, qd_limits: bool = True) -> None:
+    """Add the actuator options (:mod:`dynmanip.actuators`) to a parser or argument group.
+
+    ``--no-load-speed``, ``--viscous``, ``--coulomb`` and (unless ``qd_limits``
+    is False: a subcommand with a ``--qd-limits`` of its own) ``--qd-limits``;
+    each one number for every joint or one per joint.
+    """
+    each = "one number for every joint or one per joint, comma-separated"
+    parser.add_argument(
+        "--no-load-speed",
+        type=vector_arg("--no-load-speed", finite=False),
+        default=None,
+        metavar="OMEGA0",
+        help="motor no-load speeds rad/s: the available torque falls along the torque-speed "
+        f"line tau_lim min(1, 1 -+ qd/omega0) ({each}; inf: none; default: none)",
+    )
+    parser.add_argument(
+        "--viscous",
+        type=vector_arg("--viscous", finite=False),
+        default=None,
+        metavar="B",
+        help=f"viscous friction N m s/rad, tau_f = B qd + F sign(qd) ({each}; default 0)",
+    )
+    parser.add_argument(
+        "--coulomb",
+        type=vector_arg("--coulomb", finite=False),
+        default=None,
+        metavar="F",
+        help=f"Coulomb friction N m ({each}; default 0)",
+    )
+    if qd_limits:
+        parser.add_argument(
+            "--qd-limits",
+            type=vector_arg("--qd-limits", finite=False),
+            default=None,
+            metavar="QD_MAX",
+            help=f"joint-speed limits rad/s; a state beyond them is flagged ({each}; inf: "
+            "none; default: the URDF's velocity limits, else none)",
+        )
+        parser.set_defaults(actuator_qd_limits=True)
+
+
+def with_actuators_from_args(robot, args: argparse.Namespace):
+    """``robot`` with the actuator options of ``args`` applied (the robot itself without any)."""
+    given = {
+        "no_load_speed": args.no_load_speed,
+        "viscous": args.viscous,
+        "coulomb": args.coulomb,
+    }
+    if getattr(args, "actuator_qd_limits", False):
+        given["qd_limits"] = args.qd_limits
+    given = {key: value for key, value in given.items() if value is not None}
+    return robot.with_actuators(**given) if given else robot
+
+
+def add_robot_arguments(parser: argparse.ArgumentParser, *, qd_limits: bool = True) -> None:
+    """Add ``--robot`` / ``--urdf --frame``, the model and the actuator options to a subcommand.
+
+    ``qd_limits=False`` leaves ``--qd-limits`` out (a subcommand that has its own).
+    """
     group = parser.add_argument_group("robot model")
     group.add_argument(
         "--robot", default=None, help="a named robot (default: chiacchio3); see 'dynmanip robots'"
@@ -167,10 +229,15 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
         default=0.0,
         help="point payload at the tip, kg (planar arms)",
     )
+    add_actuator_arguments(parser.add_argument_group("actuators"), qd_limits=qd_limits)
 
 
 def robot_from_args(args: argparse.Namespace):
-    """Build the Robot the user asked for, or raise CLIError/ValueError."""
+    """The Robot the user asked for, with its actuator options; or CLIError/ValueError."""
+    return with_actuators_from_args(_model_from_args(args), args)
+
+
+def _model_from_args(args: argparse.Namespace):
     from ..robot import Robot, load_robot
 
     if not math.isfinite(args.gravity) or args.gravity < 0:

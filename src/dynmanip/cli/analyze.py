@@ -77,11 +77,16 @@ def format_analysis(result) -> str:
     block("M", t.M, "kg m^2")
     block("C", t.C, "N m")
     block("G", t.G, "N m")
+    if result.tau_min is not None:  # the box at this qd (motor torque-speed lines)
+        block("tau_min at qd", result.tau_min, "N m")
+        block("tau_max at qd", result.tau_max, "N m")
     block("J", t.J, "m")
     block("J qd", t.J @ t.qd, "m/s")
     block("J_dot qd", t.jdot_qdot, "m/s^2")
     block("x_vel", result.x_vel, "m/s^2")
     block("x_grav", result.x_grav, "m/s^2")
+    if result.x_fric is not None and result.x_fric.any():
+        block("x_fric", result.x_fric, "m/s^2")
     block("x_bias", result.x_bias, "m/s^2")
     P = result.polytope
     lines.append("")
@@ -107,4 +112,7 @@ def format_analysis(result) -> str:
         d = result.directional
         value = "line misses the polytope" if d.max is None else f"{d.max:9.4f}  m/s^2"
         lines.append(f"{'max along ' + format_vector(d.direction):<22s} {value}")
+    if not result.qd_within_limits:
+        joints = ", ".join(str(j + 1) for j in result.over_speed_joints)
+        lines += ["", f"FLAGGED: qd is beyond the speed limits of joint(s) {joints} (from 1)"]
     return "\n".join(lines)

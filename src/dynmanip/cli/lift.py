@@ -11,11 +11,13 @@ import shlex
 from ._common import (
     CLIError,
     OutputDir,
+    add_actuator_arguments,
     add_quiet_argument,
     count_arg,
     number_arg,
     option_names,
     show_progress,
+    with_actuators_from_args,
 )
 
 
@@ -61,6 +63,8 @@ def register(sub) -> None:
         help="processes for the rollouts (default: the number of cores; at most 256)",
     )
     parser.add_argument("--method", choices=METHODS, default="cmaes", help="search method (cmaes)")
+    # the simulation saturates at the motors' torque-speed lines and feels the friction
+    add_actuator_arguments(parser.add_argument_group("actuators of the simulated arm"))
     add_quiet_argument(parser)
     parser.set_defaults(func=run, options=option_names(parser))
 
@@ -82,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
     check_search_size(args.budget, workers)  # before the output folder is made
     if args.seed < 0:
         raise CLIError(f"--seed must be a non-negative integer, got {args.seed}")
-    robot = load_robot(args.robot, payload=args.payload)
+    robot = with_actuators_from_args(load_robot(args.robot, payload=args.payload), args)
     task = LiftTask(robot)
     if args.check is not None:
         return _check(args.check, task)
@@ -175,4 +179,8 @@ def _reconstruct(args: argparse.Namespace) -> str:
         parts.append(f"--workers {args.workers}")
     if args.method != "cmaes":
         parts.append(f"--method {args.method}")
+    for option in ("no_load_speed", "viscous", "coulomb", "qd_limits"):
+        value = getattr(args, option)
+        if value is not None:
+            parts.append(f"--{option.replace('_', '-')} {','.join(f'{v:g}' for v in value)}")
     return " ".join(parts)

@@ -33,7 +33,7 @@ def register(sub) -> None:
             "reaches 0).  Vectors are comma-separated; pi/2 and negative values work."
         ),
     )
-    add_robot_arguments(parser)
+    add_robot_arguments(parser, qd_limits=False)  # its --qd-limits scales the speeds
     parser.add_argument(
         "--q",
         required=True,
@@ -134,6 +134,16 @@ def format_velocity(va, speed: float) -> str:
         f"(r* >= {rob.fraction:g} x stationary)",
         f"{'zero speed':<26s}{_speed(rob.zero_speed)}  {unit}  (r* reaches 0)",
     ]
+    act = va.robustness_actuators
+    if act is not None and act is not rob:  # real actuators: both, side by side
+        lines += [
+            "with the actuators (motor torque-speed lines, friction; a certified bound):",
+            f"{'  robust radius':<26s}{act.radius(speed):9.4f}  m/s^2  for every "
+            f"|qd| <= {speed:g} {unit}",
+            f"{'  safe speed':<26s}{_speed(act.safe_speed)}  {unit}",
+            f"{'  zero speed':<26s}{_speed(act.zero_speed)}  {unit}",
+            f"{'  empty speed':<26s}{_speed(act.empty_speed)}  {unit}  (a motor has no torque)",
+        ]
     return "\n".join(lines)
 
 
@@ -154,10 +164,8 @@ def write_figure(va, speed: float, out: Path) -> list[Path]:
     rob = va.robustness
     vz = rob.zero_speed
     v = np.linspace(0.0, 1.25 * vz if math.isfinite(vz) and vz > 0 else 5.0, 201)
-    files.append(
-        write_csv(
-            out / "velocity_radius.csv",
-            {"speed": v, "robust_radius": rob.radius(v), "radius_at_speed": rob.radius_at_speed(v)},
-        )
-    )
+    cols = {"speed": v, "robust_radius": rob.radius(v), "radius_at_speed": rob.radius_at_speed(v)}
+    if va.robustness_actuators is not None:
+        cols["robust_radius_actuators"] = va.robustness_actuators.radius(v)
+    files.append(write_csv(out / "velocity_radius.csv", cols))
     return files
