@@ -48,6 +48,8 @@ SEED = 20240601
 SAMPLES = 100_000
 FRACTION = 0.5
 CASE_C_MAX_STATES = 2000
+MOTOR_NO_LOAD_SPEED = 4.0
+"""No-load speed (rad/s) of the motor torque-speed lines of the with-motors comparison."""
 
 
 def _figure_bias_set(robot, va, out: Path, files: list, speed_a: float) -> None:
@@ -213,6 +215,10 @@ def run(out_dir: Path) -> StudyResult:
         )
     )
 
+    # real motors (docs/actuators.md): the same bound with torque-speed lines on every joint
+    motors = velocity_analysis(
+        robot.with_actuators(no_load_speed=MOTOR_NO_LOAD_SPEED), CASE_A_Q, fraction=FRACTION
+    ).robustness_actuators
     # Refining the zero crossing re-runs case A's sweep: do it once for summary and report.
     zero_actual = _first_zero(sweep.speed, sweep.actual_radius)
     summary = {
@@ -241,10 +247,16 @@ def run(out_dir: Path) -> StudyResult:
             "actual_zero_speed": zero_actual,
         },
         "case_c": case_c,
+        "motors": {
+            "no_load_speed": MOTOR_NO_LOAD_SPEED,
+            "safe_speed": motors.safe_speed,
+            "zero_speed": motors.zero_speed,
+            "empty_speed": motors.empty_speed,
+        },
         "checks": checks,
     }
     files.append(write_json(out / "summary.json", summary))
-    report = _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual)
+    report = _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual, motors)
     (out / "report.md").write_text(report)
     files.append(out / "report.md")
     return StudyResult(
@@ -267,7 +279,7 @@ def _first_zero(speed, radius) -> float | None:
     return refine_exit(chiacchio3(), sweep())
 
 
-def _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual) -> str:
+def _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual, motors) -> str:
     b, rob = va.map.beta, va.robustness
     Hx, Hy = va.H
 
@@ -323,6 +335,11 @@ def _report(va, beta_sweep, sampled, sweep, case_c, checks, zero_actual) -> str:
         f"{rob.safe_speed / math.sqrt((1 - rob.fraction) * rob.stationary_radius / b.beta):.2f} "
         "against the exact facet-wise safe speed, because it ignores *which way* velocity "
         "pushes each facet.",
+        f"- With real motors -- a torque-speed line of no-load speed {MOTOR_NO_LOAD_SPEED:g} "
+        "rad/s on every joint (`docs/actuators.md`) -- the box shrinks as the joints move and "
+        f"the certified bound gives a safe speed of {motors.safe_speed:.3f} rad/s and a zero "
+        f"speed of {motors.zero_speed:.3f} rad/s, against {rob.safe_speed:.3f} and "
+        f"{rob.zero_speed:.3f} with the paper's ideal actuators.",
         "",
         "![the velocity-bias set at case A's configuration](velocity_bias_set.png)",
         "",
