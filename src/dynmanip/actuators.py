@@ -34,6 +34,7 @@ ideal actuators of the paper, and every result is then exactly today's.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -92,22 +93,22 @@ class ActuatorModel:
     coulomb: NDArray[np.float64]
     qd_limits: NDArray[np.float64]
 
-    @property
+    @functools.cached_property
     def n(self) -> int:
         """Number of joints."""
         return int(self.no_load_speed.shape[0])
 
-    @property
+    @functools.cached_property
     def has_motor_lines(self) -> bool:
         """True when some joint has a finite no-load speed."""
         return bool(np.isfinite(self.no_load_speed).any())
 
-    @property
+    @functools.cached_property
     def has_friction(self) -> bool:
         """True when some joint has viscous or Coulomb friction."""
         return bool(self.viscous.any() or self.coulomb.any())
 
-    @property
+    @functools.cached_property
     def ideal(self) -> bool:
         """No motor line and no friction: the polytope is the paper's (speed limits aside)."""
         return not (self.has_motor_lines or self.has_friction)
@@ -207,9 +208,17 @@ class ActuatorModel:
             return np.zeros(QD.shape)
         return self.viscous * QD + self.coulomb * np.sign(QD)
 
+    @functools.cached_property
+    def has_speed_limits(self) -> bool:
+        """True when some joint has a finite speed limit."""
+        return bool(np.isfinite(self.qd_limits).any())
+
     def over_speed(self, qd: ArrayLike) -> NDArray[np.bool_]:
         """Which joints of ``qd (N, n)`` exceed their speed limits, ``|qd| > qd_limits``, (N, n)."""
-        return np.abs(self._qd(qd)) > self.qd_limits
+        QD = self._qd(qd)
+        if not self.has_speed_limits:
+            return np.zeros(QD.shape, dtype=bool)
+        return np.abs(QD) > self.qd_limits
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, ActuatorModel):

@@ -101,6 +101,7 @@ def _single(
     result: Evaluation, terms: DynamicsTerms, robot: str, d, a: _Actuation
 ) -> CapabilityAnalysis:
     """Row 0 of an evaluation as a :class:`CapabilityAnalysis`."""
+    over = a.over_speed[0]
     P = result.polytopes.item(0, AccelerationPolytope)
     axes, radii = result.ellipsoid_axes[0], result.ellipsoid_radii[0]
     x_vel = result.x_vel[0]
@@ -123,11 +124,11 @@ def _single(
         radius=max(0.0, margin) + 0.0,  # = acceleration_radius(polytope); no -0.0
         margin=margin,
         directional=directional,
-        tau_min=np.broadcast_to(a.tau_min, a.over_speed.shape)[0].copy(),
-        tau_max=np.broadcast_to(a.tau_max, a.over_speed.shape)[0].copy(),
+        tau_min=(a.tau_min if a.tau_min.ndim == 1 else a.tau_min[0]).copy(),
+        tau_max=(a.tau_max if a.tau_max.ndim == 1 else a.tau_max[0]).copy(),
         x_fric=result.x_fric[0],
-        qd_within_limits=not bool(a.over_speed[0].any()),
-        over_speed_joints=tuple(int(j) for j in np.flatnonzero(a.over_speed[0])),
+        qd_within_limits=not over.any(),
+        over_speed_joints=tuple(int(j) for j in np.flatnonzero(over)) if over.any() else (),
     )
 
 
