@@ -43,6 +43,11 @@ class RobotModel(Protocol):
         Torque limits, ``tau_min < tau_max``.
     q_min, q_max : (n,) ndarray
         Joint position limits (``-inf``/``inf`` where there are none).
+
+    A model may also have ``actuators``, an
+    :class:`~dynmanip.actuators.ActuatorModel` (motor torque-speed lines,
+    friction, joint-speed limits); without it the actuators are ideal
+    (:func:`~dynmanip.robot.actuators_of`).
     """
 
     name: str
