@@ -105,29 +105,32 @@ def test_lift_check_simulates_with_the_motor_line(capsys):
     assert code in (0, 1) and motors != ideal  # a different simulation, a different cost
 
 
+BAD = [
+    (["--no-load-speed", "-4"], "--no-load-speed must be positive"),
+    (["--no-load-speed", "0"], "--no-load-speed must be positive"),
+    (["--viscous", "nan"], "--viscous must contain only finite numbers"),
+    (["--coulomb", "-0.1"], "--coulomb must be non-negative"),
+    (["--coulomb", "inf"], "--coulomb must contain only finite numbers"),
+    (["--viscous", "abc"], "--viscous"),
+]
+BAD_STATE = [  # analyze only: velocity's --qd-limits is its speed scale, lift takes no state
+    (["--qd-limits", "1,2"], "--qd-limits must have 1 or 3 entries"),
+    (["--qd-limits", "nan"], "--qd-limits must contain only numbers"),
+    (["--qd", "9,0,0", "--no-load-speed", "4"], "joint 1 moves at qd = 9 rad/s"),
+]
+BASE = {
+    "analyze": ["analyze", *CASE_A],
+    "velocity": ["velocity", *CASE_A],
+    "lift": ["lift", "--check", "policy.json"],
+}
+
+
 @pytest.mark.parametrize(
-    ("argv", "needle"),
-    [
-        (["--no-load-speed", "-4"], "--no-load-speed must be positive"),
-        (["--no-load-speed", "0"], "--no-load-speed must be positive"),
-        (["--viscous", "nan"], "--viscous must contain only finite numbers"),
-        (["--coulomb", "-0.1"], "--coulomb must be non-negative"),
-        (["--coulomb", "inf"], "--coulomb must contain only finite numbers"),
-        (["--qd-limits", "1,2"], "--qd-limits must have 1 or 3 entries"),
-        (["--qd-limits", "nan"], "--qd-limits must contain only numbers"),
-        (["--viscous", "abc"], "--viscous"),
-        (["--qd", "9,0,0", "--no-load-speed", "4"], "joint 1 moves at qd = 9 rad/s"),
-    ],
+    ("command", "argv", "needle"),
+    [(c, a, n) for c in BASE for a, n in BAD] + [("analyze", a, n) for a, n in BAD_STATE],
 )
-@pytest.mark.parametrize("command", ["analyze", "velocity", "lift"])
 def test_bad_actuator_values_exit_2_with_one_line(capsys, command, argv, needle):
-    if command == "velocity" and ("--qd" in argv or "--qd-limits" in argv):
-        pytest.skip("velocity has no --qd; its --qd-limits is the speed scale")
-    if command == "lift" and "--qd" in argv:
-        pytest.skip("lift takes no state")
-    base = {"analyze": ["analyze", *CASE_A], "velocity": ["velocity", *CASE_A],
-            "lift": ["lift", "--check", "policy.json"]}[command]  # fmt: skip
-    code = main([*base, *argv])
+    code = main([*BASE[command], *argv])
     out, err = capsys.readouterr()
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and needle in err
