@@ -129,6 +129,7 @@ def test_analyze_terms_is_the_same_kernel(robots):
             direction=d,
             robot=robot.name,
             task_axes=robot.task_axes,
+            actuators=robot.actuators,  # the URDF's speed limits flag the same states
         )
         assert a.to_dict() == b.to_dict()
 

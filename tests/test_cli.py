@@ -16,6 +16,7 @@ KEYS = {
     "polytope", "ellipsoid", "ellipsoid_gravity_only", "radius", "margin",
 }  # fmt: skip
 ADDED_KEYS = {"task_axes", "task_scale"}  # issue 11: the task components and r*'s weights
+KEYS |= {"tau_min", "tau_max", "x_fric", "qd_within_limits", "over_speed_joints"}  # issue 11
 
 
 def run_cli(capsys, *args):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,10 +25,11 @@ from .._validation import (
     check_torque_limits,
     check_vector,
 )
+from ..actuators import ActuatorModel
 from ..capability import AccelerationPolytope, empirical_beta
 from ..dynamics import BatchTerms, DynamicsTerms
 from ..ellipsoid import Ellipsoid
-from ..robot import RadiusUnits, radius_units, require_radius, torque_limits
+from ..robot import RadiusUnits, actuators_of, radius_units, require_radius, torque_limits
 from ..robot._pinocchio import check_task_scale
 from ._kernel import Evaluation, evaluate, states_per_call
 from ._results import BatchAnalysis, CapabilityAnalysis, DirectionalCapability
@@ -60,11 +62,54 @@ def _as_terms(terms: DynamicsTerms | BatchTerms) -> BatchTerms:
     return BatchTerms(**values)
 
 
+class _Actuation(NamedTuple):
+    """The actuators at N states: effective limits, friction torque, speed-limit flags."""
+
+    tau_min: NDArray[np.float64]  # (n,) when the same at every state, else (N, n)
+    tau_max: NDArray[np.float64]
+    tau_friction: NDArray[np.float64] | None  # (N, n); None without friction
+    over_speed: NDArray[np.bool_]  # (N, n)
+
+
+def _actuation(act: ActuatorModel | None, qd: NDArray[np.float64], lo, hi) -> _Actuation:
+    """The torque box and friction of the actuators ``act`` at the velocities ``qd (N, n)``.
+
+    Ideal actuators give the peak limits themselves, (n,), so that the kernel
+    runs exactly as without an actuator model.
+    """
+    if act is None:
+        return _Actuation(lo, hi, None, np.zeros(qd.shape, dtype=bool))
+    over = act.over_speed(qd)
+    if act.has_motor_lines:
+        lo, hi = act.limits(qd, lo, hi)
+    return _Actuation(lo, hi, act.friction(qd) if act.has_friction else None, over)
+
+
 _EUCLIDEAN = RadiusUnits(None, None)
 
 
-def _evaluate(terms: BatchTerms, lo, hi, d, units: RadiusUnits) -> Evaluation:
-    return evaluate(terms, lo, hi, d, task_scale=units.scale, radius=units.undefined is None)
+def _evaluate(
+    terms: BatchTerms, lo, hi, d, act: ActuatorModel | None, units: RadiusUnits = _EUCLIDEAN
+):
+    a = _actuation(act, terms.qd, lo, hi)
+    result = evaluate(
+        terms,
+        a.tau_min,
+        a.tau_max,
+        d,
+        tau_friction=a.tau_friction,
+        task_scale=units.scale,
+        radius=units.undefined is None,
+    )
+    return result, a
+
+
+def _check_actuators(actuators, n: int) -> ActuatorModel | None:
+    if actuators is None:
+        return None
+    if not isinstance(actuators, ActuatorModel) or actuators.n != n:
+        raise ValueError(f"actuators must be an ActuatorModel of {n} joints, got {actuators!r}")
+    return actuators
 
 
 def _single(
@@ -72,10 +117,12 @@ def _single(
     terms: DynamicsTerms,
     robot: str,
     d,
+    a: _Actuation,
     units: RadiusUnits = _EUCLIDEAN,
     task_axes: tuple[str, ...] = (),
 ) -> CapabilityAnalysis:
     """Row 0 of an evaluation as a :class:`CapabilityAnalysis`."""
+    over = a.over_speed[0]
     P = result.polytopes.item(0, AccelerationPolytope)
     axes, radii = result.ellipsoid_axes[0], result.ellipsoid_radii[0]
     x_vel = result.x_vel[0]
@@ -102,6 +149,11 @@ def _single(
         task_axes=tuple(task_axes),
         task_scale=units.scale,
         radius_undefined=units.undefined,
+        tau_min=(a.tau_min if a.tau_min.ndim == 1 else a.tau_min[0]).copy(),
+        tau_max=(a.tau_max if a.tau_max.ndim == 1 else a.tau_max[0]).copy(),
+        x_fric=result.x_fric[0],
+        qd_within_limits=not over.any(),
+        over_speed_joints=tuple(int(j) for j in np.flatnonzero(over)) if over.any() else (),
     )
 
 
@@ -114,6 +166,7 @@ def analyze_terms(
     robot: str = "",
     task_scale: ArrayLike | None = None,
     task_axes: Sequence[str] = (),
+    actuators: ActuatorModel | None = None,
 ) -> CapabilityAnalysis:
     """The capability analysis from precomputed dynamics terms (plain arrays).
 
@@ -121,7 +174,7 @@ def analyze_terms(
     ----------
     terms : DynamicsTerms
     tau_min, tau_max : (n,) array_like
-        Torque limits.
+        Peak torque limits.
     direction : (m,) array_like, optional
         Direction for the directional capability.
     robot : str
@@ -131,14 +184,17 @@ def analyze_terms(
         (:attr:`~dynmanip.robot.Robot.task_scale`); Euclidean by default.
     task_axes : sequence of str, optional
         Names of the task components, recorded in the result.
+    actuators : ActuatorModel, optional
+        Torque-speed lines, friction and speed limits (:mod:`dynmanip.actuators`),
+        applied at ``terms.qd``; ideal actuators by default.
     """
     stack = _as_terms(terms)
     n, m = stack.M.shape[-1], stack.J.shape[-2] if stack.J.ndim == 3 else 0
     lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
     d = None if direction is None else check_direction("direction", direction, m)
     units = RadiusUnits(check_task_scale(task_scale, m), None)
-    result = _evaluate(stack, lo, hi, d, units)
-    return _single(result, stack[0], robot, d, units, tuple(task_axes))
+    result, a = _evaluate(stack, lo, hi, d, _check_actuators(actuators, n), units)
+    return _single(result, stack[0], robot, d, a, units, tuple(task_axes))
 
 
 def analyze(
@@ -173,8 +229,8 @@ def analyze(
     lo, hi = torque_limits(robot)
     units = radius_units(robot)
     terms = robot.batch_terms(q[None], qd[None], check_input=False)
-    result = _evaluate(terms, lo, hi, d, units)
-    return _single(result, terms[0], robot.name, d, units, robot.task_axes)
+    result, a = _evaluate(terms, lo, hi, d, actuators_of(robot), units)
+    return _single(result, terms[0], robot.name, d, a, units, robot.task_axes)
 
 
 def analyze_terms_batch(
@@ -187,6 +243,7 @@ def analyze_terms_batch(
     facets: bool = True,
     polytopes: bool = False,
     task_scale: ArrayLike | None = None,
+    actuators: ActuatorModel | None = None,
 ) -> BatchAnalysis:
     """The batched analysis from precomputed dynamics terms (plain arrays, one chunk).
 
@@ -205,6 +262,8 @@ def analyze_terms_batch(
         Keep the polytopes (a :class:`~dynmanip.zonotope.ZonotopeBatch`).
     task_scale : (m,) array_like, optional
         As for :func:`analyze_terms`.
+    actuators : ActuatorModel, optional
+        Applied at ``terms.qd``; ideal actuators by default.
     """
     stack = _as_terms(terms)
     n = stack.M.shape[-1]
@@ -212,7 +271,8 @@ def analyze_terms_batch(
     lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
     d = None if direction is None else check_direction("direction", direction, m)
     units = RadiusUnits(check_task_scale(task_scale, m), None)
-    return _batch(stack, lo, hi, d, robot, facets, polytopes, units)
+    act = _check_actuators(actuators, n)
+    return _batch(stack, lo, hi, d, robot, facets, polytopes, act, units)
 
 
 def _batch(
@@ -223,10 +283,12 @@ def _batch(
     robot: str,
     facets: bool,
     polytopes: bool = False,
+    act=None,
     units: RadiusUnits = _EUCLIDEAN,
 ) -> BatchAnalysis:
-    r = _evaluate(terms, lo, hi, d, units)
+    r, a = _evaluate(terms, lo, hi, d, act, units)
     P = r.polytopes
+    shape = a.over_speed.shape
     return build(
         BatchAnalysis,
         robot=robot,
@@ -250,6 +312,10 @@ def _batch(
         generic=P.generic,
         polytopes=P if polytopes else None,
         radius_undefined=units.undefined,
+        tau_min=np.broadcast_to(a.tau_min, shape),
+        tau_max=np.broadcast_to(a.tau_max, shape),
+        x_fric=r.x_fric,
+        qd_within_limits=~a.over_speed.any(axis=1),
     )
 
 
@@ -285,12 +351,13 @@ def iter_analyze_batch(
     d = None if direction is None else check_direction("direction", direction, robot.m)
     lo, hi = torque_limits(robot)
     units = radius_units(robot)
+    act = actuators_of(robot)
     chunk_size = min(chunk_size, states_per_call(robot.m, robot.n))  # many joints: many facets
     for start in range(0, Q.shape[0], chunk_size):
         stop = min(start + chunk_size, Q.shape[0])
         terms = robot.batch_terms(Q[start:stop], QD[start:stop], check_input=False)
         try:
-            part = _batch(terms, lo, hi, d, robot.name, facets, polytopes, units)
+            part = _batch(terms, lo, hi, d, robot.name, facets, polytopes, act, units)
         except StateError as exc:  # name the state by its row of Q, not of the chunk
             raise exc.shifted(start, Q.shape[0]) from None
         yield start, part
@@ -356,7 +423,8 @@ def analyze_batch(
         d = None if direction is None else check_direction("direction", direction, robot.m)
         terms = robot.batch_terms(Q, QD)
         lo, hi = torque_limits(robot)
-        return _batch(terms, lo, hi, d, robot.name, facets, polytopes, radius_units(robot))
+        act, units = actuators_of(robot), radius_units(robot)
+        return _batch(terms, lo, hi, d, robot.name, facets, polytopes, act, units)
     return BatchAnalysis.concatenate(parts)
 
 

@@ -54,9 +54,8 @@ def register(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from .._validation import MAX_INSTANTS, check_count
-    from ..states import States, analyze_along
-
     from ..robot import require_radius
+    from ..states import States, analyze_along
 
     robot = robot_from_args(args)
     if robot.m not in (2, 3):

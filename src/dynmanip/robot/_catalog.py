@@ -124,6 +124,10 @@ def load_robot(
     payload: float = 0.0,
     axes: str | Sequence[int | str] | None = None,
     task_scale: ArrayLike | None = None,
+    no_load_speed: ArrayLike | None = None,
+    viscous: ArrayLike | None = None,
+    coulomb: ArrayLike | None = None,
+    qd_limits: ArrayLike | None = None,
 ) -> Robot:
     """A robot by name (see :func:`robot_names`).
 
@@ -147,6 +151,9 @@ def load_robot(
         planar arms, ``"xyz"`` for the others).
     task_scale : (m,) array_like, optional
         Weights for r* (:attr:`Robot.task_scale`), needed on a mixed task.
+    no_load_speed, viscous, coulomb, qd_limits : float or (n,) array_like, optional
+        The actuator model (:meth:`Robot.with_actuators`); the standard arms'
+        ``qd_limits`` default to their URDF velocity limits.
 
     Returns
     -------
@@ -157,10 +164,17 @@ def load_robot(
     RobotModelError
         For an unknown name, or a standard arm without example-robot-data.
     """
+    given = {"no_load_speed": no_load_speed, "viscous": viscous, "coulomb": coulomb}
+    given["qd_limits"] = qd_limits
+    actuators = {k: v for k, v in given.items() if v is not None}
     if name == "chiacchio3":
         axes = axes or "xy"
-        return chiacchio3(gravity=gravity, payload=payload, axes=axes, task_scale=task_scale)
-    if name in _EXAMPLE_ARMS:
-        return _example_arm(name, gravity, payload, axes or "xyz", task_scale)
+        robot = chiacchio3(gravity=gravity, payload=payload, axes=axes, task_scale=task_scale)
+    elif name in _EXAMPLE_ARMS:
+        robot = _example_arm(name, gravity, payload, axes or "xyz", task_scale)
+    else:
+        robot = None
+    if robot is not None:
+        return robot.with_actuators(**actuators) if actuators else robot
     known = ", ".join(robot_names())
     raise RobotModelError(f"unknown robot {name!r}; known robots: {known} (or use --urdf)")

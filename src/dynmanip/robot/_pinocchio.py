@@ -36,7 +36,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._records import build
 from .._validation import check_number, check_states, check_torque_limits, check_vector
+from ..actuators import ActuatorModel, actuator_model
 from ..dynamics import BatchTerms
+from ._actuation import Actuated, as_build, resolve_actuators, urdf_qd_limits
 from ._models import (
     RobotModelError,
     effort_limits,
@@ -136,7 +138,7 @@ def check_task_scale(task_scale: ArrayLike | None, m: int) -> NDArray[np.float64
     return scale
 
 
-class Robot:
+class Robot(Actuated):
     """A serial arm with a task frame and actuator torque limits (pinocchio underneath).
 
     Satisfies :class:`~dynmanip.robot.RobotModel`.  Do not construct directly;
@@ -155,6 +157,8 @@ class Robot:
         Task-space dimension.
     tau_min, tau_max : (n,) ndarray
         Actuator torque limits in N m (N for prismatic joints).
+    actuators : ActuatorModel
+        Torque-speed lines, friction, joint-speed limits (:mod:`dynmanip.actuators`).
     frame : str
         Name of the end-effector frame.
     axes : tuple of int
@@ -185,6 +189,7 @@ class Robot:
         tau_max: NDArray[np.float64],
         build: dict[str, Any],
         task_scale: ArrayLike | None = None,
+        actuators: ActuatorModel | None = None,
     ) -> None:
         pin = pinocchio()
         frame_id = frame_index(model, frame)
@@ -208,6 +213,7 @@ class Robot:
         self.task_scale = None if scale is None else _read_only(scale)
         self._tau_min = _read_only(tau_min)
         self._tau_max = _read_only(tau_max)
+        self._actuators = actuator_model(self.n) if actuators is None else actuators
         self.gravity = float(np.hypot.reduce(model.gravity.linear))  # no overflow at 1e308
         self.joint_names = joint_names(model)
         lower = np.array(model.lowerPositionLimit, dtype=float)
@@ -260,6 +266,10 @@ class Robot:
         name: str | None = None,
         allow_invalid_inertia: bool = False,
         task_scale: ArrayLike | None = None,
+        no_load_speed: ArrayLike | None = None,
+        viscous: ArrayLike | None = None,
+        coulomb: ArrayLike | None = None,
+        qd_limits: ArrayLike | None = None,
     ) -> Robot:
         """Load a fixed-base arm from a URDF file.
 
@@ -299,6 +309,10 @@ class Robot:
         task_scale : (m,) array_like, optional
             Positive per-component weights for r* and the margin (see
             :attr:`task_scale`); needed for r* on a mixed linear-angular task.
+        no_load_speed, viscous, coulomb, qd_limits : float or (n,) array_like, optional
+            The actuator model (:func:`~dynmanip.actuators.actuator_model`): motor
+            torque-speed lines, friction and joint-speed limits; ``qd_limits`` by
+            default from the URDF ``velocity`` limits (none where 0 or absent).
 
         Raises
         ------
@@ -322,6 +336,12 @@ class Robot:
         lo, hi = check_torque_limits(model.nv, tau_limits, tau_min=tau_min, tau_max=tau_max)
         axes_idx = parse_axes(axes)
         scale = check_task_scale(task_scale, len(axes_idx))
+        if qd_limits is None:
+            qd_limits = urdf_qd_limits(model)
+        act = resolve_actuators(
+            model.nv, lo, hi, no_load_speed=no_load_speed, viscous=viscous, coulomb=coulomb,
+            qd_limits=qd_limits,
+        )  # fmt: skip
         build = {
             "path": path,
             "frame": frame,
@@ -333,6 +353,7 @@ class Robot:
             "name": name,
             "allow_invalid_inertia": bool(allow_invalid_inertia),
             "task_scale": None if scale is None else tuple(scale),
+            **as_build(act),
         }
         return cls(
             model,
@@ -343,6 +364,7 @@ class Robot:
             tau_max=hi,
             build=build,
             task_scale=scale,
+            actuators=act,
         )
 
     @classmethod

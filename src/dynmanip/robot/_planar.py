@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_number, check_torque_limits, check_vector
+from ._actuation import as_build, resolve_actuators
 from ._models import build_planar_model
 from ._pinocchio import STANDARD_GRAVITY, Robot, check_task_scale, parse_axes
 
@@ -112,6 +113,10 @@ def planar_chain(
     name: str | None = None,
     axes: str | Sequence[int | str] = "xy",
     task_scale: ArrayLike | None = None,
+    no_load_speed: ArrayLike | None = None,
+    viscous: ArrayLike | None = None,
+    coulomb: ArrayLike | None = None,
+    qd_limits: ArrayLike | None = None,
 ) -> PlanarChain:
     """Build a planar serial chain of uniform rods with revolute joints.
 
@@ -140,6 +145,8 @@ def planar_chain(
         the arm ``x``, ``y`` and ``rz`` move, the others are identically zero.
     task_scale : (m,) array_like, optional
         Weights for r* (:attr:`Robot.task_scale`).
+    no_load_speed, viscous, coulomb, qd_limits : float or (n,) array_like, optional
+        The actuator model (:func:`~dynmanip.actuators.actuator_model`); ideal by default.
 
     Returns
     -------
@@ -164,6 +171,10 @@ def planar_chain(
     lo, hi = check_torque_limits(n, tau_limits, tau_min=tau_min, tau_max=tau_max)
     axes_idx = parse_axes(axes)
     scale = check_task_scale(task_scale, len(axes_idx))
+    act = resolve_actuators(
+        n, lo, hi, no_load_speed=no_load_speed, viscous=viscous, coulomb=coulomb,
+        qd_limits=qd_limits,
+    )  # fmt: skip
     label = name or f"planar{n}"
     model = build_planar_model(lengths, masses, payload, hi, gravity, label)
     build = {
@@ -176,6 +187,7 @@ def planar_chain(
         "name": name,
         "axes": axes_idx,
         "task_scale": None if scale is None else tuple(scale),
+        **as_build(act),
     }
     return PlanarChain(
         model,
@@ -188,6 +200,7 @@ def planar_chain(
         build=build,
         axes=axes_idx,
         task_scale=scale,
+        actuators=act,
     )
 
 

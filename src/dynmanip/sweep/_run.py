@@ -10,7 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import MAX_BINS, MAX_WORST, check_count, check_timeout
 from ..analysis import DEFAULT_CHUNK_SIZE, analyze_terms_batch
-from ..robot import require_radius
+from ..robot import actuators_of, require_radius
 from ._cluster import on_cluster
 from ._spec import SweepSpec, sweep_spec
 from ._stats import SweepResult, SweepStats
@@ -28,12 +28,17 @@ def _radii(robot, Q, QD, chunk_size):
         "tau_max": robot.tau_max,
         "facets": False,
         "task_scale": require_radius(robot, "sweep").scale,
+        "actuators": actuators_of(robot),  # torque-speed lines and friction at each qd
     }
     for start in range(0, Q.shape[0], chunk_size):
         rows = slice(start, start + chunk_size)
         terms = robot.batch_terms(Q[rows], QD[rows], check_input=False)
         moving[rows] = analyze_terms_batch(terms, **limits).radius
-        at_rest = terms.replace(C=np.zeros_like(terms.C), jdot_qdot=np.zeros_like(terms.jdot_qdot))
+        at_rest = terms.replace(
+            qd=np.zeros_like(terms.qd),
+            C=np.zeros_like(terms.C),
+            jdot_qdot=np.zeros_like(terms.jdot_qdot),
+        )
         static[rows] = analyze_terms_batch(at_rest, **limits).radius
     return moving, static
 
