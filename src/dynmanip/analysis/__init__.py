@@ -14,15 +14,14 @@ All of them run one kernel (``_kernel.evaluate``) on a stack of states.
 
 from ._api import (
     DEFAULT_CHUNK_SIZE,
-    VelocitySweep,
     analyze,
     analyze_batch,
     analyze_terms,
     analyze_terms_batch,
     iter_analyze_batch,
-    velocity_sweep,
 )
 from ._results import BatchAnalysis, CapabilityAnalysis, DirectionalCapability
+from ._velocity_sweep import VelocitySweep, velocity_sweep
 
 __all__ = [
     "DEFAULT_CHUNK_SIZE",

@@ -16,7 +16,7 @@ Planar chains use relative joint angles in the x-y plane with gravity along
 from ._actuation import actuators_of
 from ._catalog import describe_robots, example_robot_data_dir, load_robot, robot_names
 from ._models import RobotModelError
-from ._pinocchio import AXIS_NAMES, STANDARD_GRAVITY, Robot, is_angular, parse_axes
+from ._pinocchio import STANDARD_GRAVITY, Robot
 from ._planar import (
     CHIACCHIO3_LENGTHS,
     CHIACCHIO3_MASSES,
@@ -36,6 +36,7 @@ from ._protocol import (
     require_radius,
     torque_limits,
 )
+from ._task import AXIS_NAMES, check_task_scale, is_angular, parse_axes
 
 __all__ = [
     "AXIS_NAMES",
@@ -50,6 +51,7 @@ __all__ = [
     "RobotModel",
     "RobotModelError",
     "SimulatedRobot",
+    "check_task_scale",
     "chiacchio3",
     "describe_robots",
     "example_robot_data_dir",

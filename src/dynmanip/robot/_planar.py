@@ -16,7 +16,8 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import check_number, check_torque_limits, check_vector
 from ._actuation import as_build, resolve_actuators
 from ._models import build_planar_model
-from ._pinocchio import STANDARD_GRAVITY, Robot, check_task_scale, parse_axes
+from ._pinocchio import STANDARD_GRAVITY, Robot
+from ._task import check_task_scale, parse_axes
 
 __all__ = [
     "PlanarChain",

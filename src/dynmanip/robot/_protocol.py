@@ -21,7 +21,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_torque_limits
 from ..dynamics import BatchTerms
-from ._pinocchio import Robot, check_task_scale, is_angular
+from ._pinocchio import Robot
+from ._task import check_task_scale, is_angular
 
 __all__ = [
     "RadiusUnits",
