@@ -143,8 +143,9 @@ def test_asymmetric_limits_shift_the_box(rng):
 
 
 def test_bad_input_is_rejected():
-    with pytest.raises(ValueError, match="generators"):
-        zonotope(np.ones((4, 2)))
+    for rows in (0, 7):  # task dimensions 1 to 6
+        with pytest.raises(ValueError, match="generators must have 1 to 6 rows"):
+            zonotope(np.ones((rows, 2)))
     with pytest.raises(ValueError, match="finite"):
         zonotope([[1.0, np.nan], [0.0, 1.0]])
     with pytest.raises(ValueError, match="center"):

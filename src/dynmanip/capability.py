@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_direction, check_torque_limits, check_vector
 from .dynamics import torque_to_acceleration
-from .zonotope import Zonotope, ZonotopeBatch, distance_batch, zonotope_batch
+from .zonotope import MAX_DIM, Zonotope, ZonotopeBatch, distance_batch, zonotope_batch
 
 __all__ = [
     "AccelerationPolytope",
@@ -225,7 +225,7 @@ def acceleration_polytope(
     Parameters
     ----------
     J : (m, n) array_like
-        Task Jacobian, m in {1, 2, 3}.
+        Task Jacobian, m in 1..6 (e.g. the 6-D spatial Jacobian).
     M : (n, n) array_like
         Mass matrix.
     tau_limits : (n,) array_like, optional
@@ -249,8 +249,8 @@ def acceleration_polytope(
     if JMinv.ndim != 2:
         raise ValueError(f"J must have shape (m, n) for one polytope, got {np.shape(J)}")
     m, n = JMinv.shape
-    if m > 3:
-        raise ValueError(f"J must have 1, 2 or 3 rows (task dimension), got {m}")
+    if not 1 <= m <= MAX_DIM:
+        raise ValueError(f"J must have 1 to {MAX_DIM} rows (task dimension), got {m}")
     lo, hi = check_torque_limits(n, tau_limits, tau_min=tau_min, tau_max=tau_max)
     bias = np.zeros(m) if x_bias is None else check_vector("x_bias", x_bias, m)
     return polytope_batch(JMinv[None], lo, hi, bias[None]).item(0, AccelerationPolytope)

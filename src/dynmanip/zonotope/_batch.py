@@ -2,13 +2,14 @@
 
 :func:`zonotope_batch` builds the facets of N zonotopes ``G (N, m, k)`` at
 once from the generators directly (no linear program, no generic convex
-hull): :mod:`._polygon` in 2-D, :mod:`._zonohedron` in 3-D; :func:`zonotope`
-is the same construction for a stack of one.  Degenerate cases are normal
+hull): :mod:`._polygon` in 2-D, :mod:`._zonohedron` in 3-D,
+:mod:`._hyperplanes` in 4-D and up; :func:`zonotope` is the same
+construction for a stack of one.  Degenerate cases are normal
 cases: zero generators are dropped and parallel ones merged
 (:mod:`._generators`), and when the generators span fewer than ``m``
 dimensions (a rank-deficient J M^-1 L, e.g. at a singularity; or fewer than m
-generators left after merging; or, in 3-D, all of them within ``ANGLE_TOL``
-of one pair's plane) the zonotope is
+generators left after merging; or, in m >= 3, all of them within
+``ANGLE_TOL`` of one hyperplane) the zonotope is
 *flat*: it is built in its affine hull and the directions normal to that hull
 appear as pairs of facets ``w . x <= w . c + t`` and ``-w . x <= -w . c + t`` --
 an equality written as two inequalities -- so that ``normals @ x <= offsets``
@@ -45,9 +46,16 @@ from .._linalg import RANK_RTOL
 from .._records import build
 from .._validation import check_matrix, check_vector
 from ._generators import canonical_signs, column_norms, reduce_generators
+from ._hyperplanes import hyperplane_vertices, hyperplanes
 from ._polygon import zonogon, zonogon_vertices
 from ._zonohedron import blocks, zonohedron, zonohedron_polygons
-from ._zonotope import Zonotope, cache_vertices, max_facet_count, membership_tolerance
+from ._zonotope import (
+    MAX_DIM,
+    Zonotope,
+    cache_vertices,
+    max_facet_count,
+    membership_tolerance,
+)
 
 __all__ = ["ZonotopeBatch", "zonotope", "zonotope_batch"]
 
@@ -174,13 +182,15 @@ def zonotope(generators: ArrayLike, center: ArrayLike | None = None) -> Zonotope
     Parameters
     ----------
     generators : (m, k) array_like
-        Generator matrix G, with m in {1, 2, 3} and any k >= 0.
+        Generator matrix G, with m in 1..6 (:data:`MAX_DIM`) and any k >= 0.
     center : (m,) array_like, optional
         Centre c; zero by default.
 
     Returns
     -------
     Zonotope
+        For m <= 3 with its vertices; for m >= 4 they are enumerated when
+        first asked for (``z.vertices``), as their number grows as ``k^(m - 1)``.
 
     Examples
     --------
@@ -194,10 +204,10 @@ def zonotope(generators: ArrayLike, center: ArrayLike | None = None) -> Zonotope
     """
     G = check_matrix("generators", generators)
     m = G.shape[0]
-    if m not in (1, 2, 3):
-        raise ValueError(f"generators must have 1, 2 or 3 rows (task dimension), got {m}")
+    if not 1 <= m <= MAX_DIM:
+        raise ValueError(f"generators must have 1 to {MAX_DIM} rows (task dimension), got {m}")
     c = np.zeros(m) if center is None else check_vector("center", center, m)
-    return zonotope_batch(G[None], c[None], vertices=True).item(0)
+    return zonotope_batch(G[None], c[None], vertices=m <= 3).item(0)
 
 
 def zonotope_batch(
@@ -213,7 +223,7 @@ def zonotope_batch(
     Parameters
     ----------
     G : (N, m, k) ndarray
-        Finite generators, m in {1, 2, 3}.
+        Finite generators, m >= 1 (the public functions allow up to :data:`MAX_DIM`).
     center : (N, m) ndarray
     vertices : bool, default False
         Also enumerate the vertices (and, in 3-D, the facet polygons).
@@ -357,6 +367,14 @@ def _full_rank(H, norms, tol, vertices: bool, reduced: bool = False) -> _Built:
         ok = np.ones(N, dtype=bool) if reduced else ~z.reducible
         verts = list(zonogon_vertices(z)) if vertices else None
         return _Built(z.normals, z.offsets, ok, ~ok, z.edges, vertices=verts, flat=no)
+    if m >= 4:
+        h = hyperplanes(H, norms, tol, reduced=reduced)
+        verts = None
+        if vertices:
+            verts = [None] * N
+            for i in np.flatnonzero(~h.reducible & ~h.flat):
+                verts[i] = hyperplane_vertices(h, i, float(tol[i]))
+        return _Built(h.normals, h.offsets, h.generic, h.reducible, H, verts, None, h.flat)
     units = H / (norms + (norms == 0.0))[:, None, :]  # zero generators: reducible
     sign = canonical_signs(units)
     z = zonohedron(H * sign, units * sign, norms, tol, reduced=reduced)
@@ -389,12 +407,12 @@ class _Packed:
             self.normals[rows, :f] = normals
             self.offsets[rows, :f] = offsets
             self.count[rows] = f
-        else:  # planes merged away in 3-D: pack the remaining facets to the front
-            for row, nrm, off, ok in zip(rows, normals, offsets, valid):
-                f = int(ok.sum())
-                self.normals[row, :f] = nrm[ok]
-                self.offsets[row, :f] = off[ok]
-                self.count[row] = f
+        else:  # planes merged away: pack the remaining facets to the front, in order
+            order = np.argsort(~valid, axis=1, kind="stable")
+            f = offsets.shape[1]
+            self.normals[rows, :f] = np.take_along_axis(normals, order[:, :, None], axis=1)
+            self.offsets[rows, :f] = np.take_along_axis(offsets, order, axis=1)
+            self.count[rows] = np.add.reduce(valid, axis=1)
         if self.vertices is not None:
             for row, r in zip(rows, which):
                 self.vertices[row] = built.vertices[r]

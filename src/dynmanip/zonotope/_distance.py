@@ -3,9 +3,10 @@
 From outside, the nearest point of a convex polytope lies on a facet, so the
 distance is the smallest distance to a facet: a segment in 2-D, a
 parallelogram in 3-D for zonotopes in generic position -- closed forms across
-the stack.  Other zonotopes (merged generators, coplanar triples, flat ones)
-are solved exactly as the box-constrained least-squares problem
-``min |c + G s - p|`` over ``|s|_inf <= 1`` (bounded-variable least squares).
+the stack.  Other zonotopes (merged generators, coplanar triples, flat ones,
+and every zonotope in m >= 4 dimensions) are solved exactly as the
+box-constrained least-squares problem ``min |c + G s - p|`` over
+``|s|_inf <= 1`` (bounded-variable least squares).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ def distance_batch(
     if rows.size == 0:
         return out
     center = z.center[rows] if points is None else z.center[rows] - points[rows]
-    closed = z.generic[rows]
+    closed = z.generic[rows] if z.dim <= 3 else np.zeros(rows.size, dtype=bool)
     if closed.any():
         r = rows[closed]
         out[closed] = _closed_form(z.dim, z.edges[r], z.normals[r], center[closed])

@@ -1,12 +1,12 @@
 """Generators: norms, canonical orientation, and merging of zero and parallel ones.
 
-The facet constructions of :mod:`._polygon` and :mod:`._zonohedron` take
-*reduced* generators: no zero column and no two parallel ones.  Almost every
-state of a real arm already is reduced (its generators are in *generic
-position*); the others are reduced here, one state at a time, by dropping the
-zero generators and summing the parallel ones -- which does not change the
-zonotope of exactly parallel generators, because the coefficients range over
-a symmetric box.
+The facet constructions of :mod:`._polygon`, :mod:`._zonohedron` and
+:mod:`._hyperplanes` take *reduced* generators: no zero column and no two
+parallel ones.  Almost every state of a real arm already is reduced (its
+generators are in *generic position*); the others are reduced here, one
+state at a time, by dropping the zero generators and summing the parallel
+ones -- which does not change the zonotope of exactly parallel generators,
+because the coefficients range over a symmetric box.
 
 Parallel means ``|u x v| < ANGLE_TOL`` for the unit generators u, v: a test of
 the angle that does not depend on their orientation.  Zero means no longer
@@ -84,19 +84,30 @@ def _lead_weights(m: int) -> NDArray[np.float64]:
 
 
 def pairwise_sines(units: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``|u_i x u_j|`` of the unit generators ``units (m, k)`` (m = 2 or 3), shape (k, k).
+    """``|u_i x u_j|`` of the unit generators ``units (m, k)``, shape (k, k).
 
     The arithmetic of the cross product is that of the facet constructions
     (``a_y b_z - a_z b_y``, ... with ``a = u_i``, ``b = u_j``), so a pair found
-    parallel here is the pair they would flag.
+    parallel here is the pair they would flag.  For m >= 4 it is the norm of
+    the wedge product ``u_i ^ u_j``: of all 2x2 minors ``a_p b_q - a_q b_p``
+    (Lagrange's identity; the cross product's components in 3-D), the sine of
+    the angle without the cancellation of ``sqrt(1 - (u_i . u_j)^2)``.
     """
     a, b = units[:, :, None], units[:, None, :]
-    if units.shape[0] == 2:
+    m = units.shape[0]
+    if m == 2:
         return np.abs(a[0] * b[1] - a[1] * b[0])
-    c0 = a[1] * b[2] - a[2] * b[1]
-    c1 = a[2] * b[0] - a[0] * b[2]
-    c2 = a[0] * b[1] - a[1] * b[0]
-    return np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+    if m == 3:
+        c0 = a[1] * b[2] - a[2] * b[1]
+        c1 = a[2] * b[0] - a[0] * b[2]
+        c2 = a[0] * b[1] - a[1] * b[0]
+        return np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+    total = np.zeros((units.shape[1], units.shape[1]))
+    for p in range(m):
+        for q in range(p + 1, m):
+            c = a[p] * b[q] - a[q] * b[p]
+            total += c * c
+    return np.sqrt(total)
 
 
 def merge_parallel(
@@ -119,7 +130,7 @@ def merge_parallel(
     Parameters
     ----------
     G : (m, k) ndarray
-        Generators, m = 2 or 3 (any k >= 0).
+        Generators, m >= 2 (any k >= 0).
     tol : float
         Absolute tolerance: a generator no longer than this counts as zero.
 

@@ -12,6 +12,7 @@ polytope of Eq. (12) is the zonotope with ``G = J M^-1 L`` and
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,7 +22,12 @@ from .._linalg import RANK_RTOL
 from .._validation import check_vector
 from ._generators import column_norms
 
-__all__ = ["Zonotope", "facet_count", "max_facet_count"]
+__all__ = ["MAX_DIM", "Zonotope", "facet_count", "max_facet_count"]
+
+MAX_DIM = 6
+"""Largest task dimension m of :func:`~dynmanip.zonotope.zonotope` (a spatial
+acceleration has 6 components).  The construction itself is written for any m,
+but its facet count ``2 C(k, m - 1)`` grows as ``k^(m - 1)``."""
 
 
 @dataclass(frozen=True)
@@ -42,12 +48,14 @@ class Zonotope:
         Dimension of the affine hull (``rank < m`` means flat).
     vertices : (v, m) ndarray
         Vertices; counter-clockwise for m = 2 (and for a flat polygon, in the
-        orientation of its plane basis).  Enumerated on first access.
+        orientation of its plane basis).  Enumerated on first access (for
+        m >= 4 their number grows as ``k^(m - 1)``: ask only when needed).
     faces : list of (p,) int ndarray
         For m = 3, the vertex indices of each facet polygon, ordered
         counter-clockwise seen from outside, one per row of ``normals``
-        (empty list for m = 2 and for flat zonotopes, whose "facets" are
-        bounding inequalities rather than polygons).  Enumerated with the vertices.
+        (empty list for m = 1, 2 and m >= 4, and for flat zonotopes, whose
+        "facets" are bounding inequalities rather than polygons).  Enumerated
+        with the vertices.
     """
 
     center: NDArray[np.float64]
@@ -128,21 +136,34 @@ def cache_vertices(z: Zonotope, vertices, faces) -> None:
 
 
 def facet_count(m: int, k: int) -> int:
-    """Number of facets of an m-D zonotope of k generators in generic position."""
-    return {1: 2, 2: 2 * k, 3: k * (k - 1)}[m]
+    """Number of facets of an m-D zonotope of k generators in generic position.
+
+    ``2 C(k, m - 1)``: a pair per hyperplane of m - 1 generators (2 for m = 1,
+    ``2 k`` for m = 2, ``k (k - 1)`` for m = 3; 0 when k < m - 1).
+    """
+    _check_dims(m, k)
+    return 2 * math.comb(k, m - 1)
 
 
+@functools.lru_cache(maxsize=64)
 def max_facet_count(m: int, k: int) -> int:
     """The most facets :func:`zonotope` can return for k generators in m dimensions.
 
-    Degenerate (merged, dropped or flat) cases never exceed this: a flat
-    zonotope adds one pair of equality facets per missing dimension.
+    Degenerate (merged, dropped or flat) cases never exceed this: merging or
+    grouping generators removes facets, and a flat zonotope of rank r < m has
+    at most ``max_facet_count(r, k)`` facets in its hull plus one pair of
+    equality facets per missing dimension.  That can exceed the generic count
+    when k is close to m (m = 6, k = 7: 42 generic facets, but a rank-4
+    zonotope of 7 generators has 70, so 74).
     """
-    if m == 1:
-        return 2
-    if m == 2:
-        return max(2 * k, 4)
-    return max(k * (k - 1), 2 * k + 2, 6)
+    _check_dims(m, k)
+    flat = [(max_facet_count(r, k) if r else 0) + 2 * (m - r) for r in range(m)]
+    return max(facet_count(m, k), *flat)
+
+
+def _check_dims(m: int, k: int) -> None:
+    if m < 1 or k < 0:
+        raise ValueError(f"need a dimension m >= 1 and k >= 0 generators, got m = {m}, k = {k}")
 
 
 def membership_tolerance(
