@@ -368,6 +368,26 @@ def test_margins_of_a_stack_equal_those_of_its_states():
         assert -margins[i] == pytest.approx(lp_distance(G[i], C[i], np.zeros(5)), abs=1e-7)
 
 
+def test_the_stacked_box_least_squares_equals_scipys_bvls():
+    """The distance kernel of non-generic rows (and of every row in m >= 4), on a mixed stack."""
+    from scipy.optimize import lsq_linear
+
+    from dynmanip.zonotope._distance import _box_least_squares
+
+    rng = np.random.default_rng(40)
+    G = rng.normal(size=(60, 5, 8))
+    G[:20] = rng.integers(-1, 2, size=(20, 5, 8))  # ties and dependent subsets
+    G[20:30, :, 1] = 2.0 * G[20:30, :, 0]
+    G[30:35, :, 3] = 0.0
+    c = 4.0 * rng.normal(size=(60, 5))
+    c[35:40] *= 0.01  # inside: distance 0
+    ours = _box_least_squares(G, c)
+    for Gi, ci, d in zip(G, c, ours):
+        s = lsq_linear(Gi, -ci, bounds=(-1.0, 1.0), method="bvls", tol=1e-12).x
+        assert d == pytest.approx(np.linalg.norm(Gi @ s + ci), abs=1e-10)
+    assert (ours[35:40] < 1e-12).all() and (ours[:35] > 0).any()
+
+
 # --------------------------------------------------------------------------- the Panda
 @pytest.fixture(scope="module")
 def panda6():

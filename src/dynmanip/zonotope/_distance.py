@@ -6,7 +6,8 @@ parallelogram in 3-D for zonotopes in generic position -- closed forms across
 the stack.  Other zonotopes (merged generators, coplanar triples, flat ones,
 and every zonotope in m >= 4 dimensions) are solved exactly as the
 box-constrained least-squares problem ``min |c + G s - p|`` over
-``|s|_inf <= 1`` (bounded-variable least squares).
+``|s|_inf <= 1``, by the active-set method of bounded-variable least squares
+run across the stack (SciPy's BVLS for a row that does not settle).
 """
 
 from __future__ import annotations
@@ -43,8 +44,85 @@ def distance_batch(
     if closed.any():
         r = rows[closed]
         out[closed] = _closed_form(z.dim, z.edges[r], z.normals[r], center[closed])
-    for j in np.flatnonzero(~closed):
-        out[j] = _bvls(z.generators[rows[j]], center[j])
+    other = np.flatnonzero(~closed)
+    if other.size:
+        out[other] = _box_least_squares(z.generators[rows[other]], center[other])
+    return out
+
+
+def _box_least_squares(G: NDArray[np.float64], c: NDArray[np.float64]) -> NDArray[np.float64]:
+    """min |c + G s| over |s|_inf <= 1 for a stack ``G (R, m, k)``, ``c (R, m)``: shape (R,).
+
+    The active-set method of bounded-variable least squares (Stark and Parker),
+    run on the whole stack at once: from the corner facing ``-c``, each step
+    either solves the least-squares problem of the free coefficients (the
+    others at their bounds) and frees the bound coefficient whose gradient
+    most violates the optimality conditions, or -- when that solution leaves
+    the box -- moves towards it up to the box and binds the coefficients that
+    reach it.  A row is done when the optimality (KKT) conditions hold to
+    round-off; a row that does not get there in ``3 k + 10`` steps (ties in
+    degenerate geometry) is solved by SciPy's BVLS, one at a time.
+    """
+    R, m, k = G.shape
+    out = np.empty(R)
+    if k == 0 or R == 0:
+        out[:] = np.sqrt(np.add.reduce(c * c, axis=1))
+        return out
+    s = np.where(np.einsum("rmk,rm->rk", G, c) > 0.0, -1.0, 1.0)
+    free = np.zeros((R, k), dtype=bool)
+    norms = np.sqrt(np.add.reduce(G * G, axis=1))  # (R, k)
+    scale = np.add.reduce(norms, axis=1) + np.sqrt(np.add.reduce(c * c, axis=1))
+    todo = np.arange(R)
+    for _ in range(3 * k + 10):
+        if todo.size == 0:
+            break
+        Gt, st, ft = G[todo], s[todo], free[todo]
+        # The free coefficients by least squares, the bound ones fixed.
+        rhs = c[todo] + np.einsum("rmk,rk->rm", Gt, np.where(ft, 0.0, st))
+        zf = -np.einsum("rkm,rm->rk", np.linalg.pinv(Gt * ft[:, None, :]), rhs)
+        z = np.where(ft, zf, st)
+        inside = np.logical_and.reduce(np.abs(z) <= 1.0, axis=1)
+        # Out of the box: move towards z up to the box; bind what reaches it.
+        out_rows = np.flatnonzero(~inside)
+        if out_rows.size:
+            so, zo, fo = st[out_rows], z[out_rows], ft[out_rows]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                bound = np.where(zo > 0.0, 1.0, -1.0)
+                alpha = np.where(fo & (np.abs(zo) > 1.0), (bound - so) / (zo - so), np.inf)
+            step = np.clip(np.min(alpha, axis=1), 0.0, 1.0)
+            moved = np.clip(so + step[:, None] * (zo - so), -1.0, 1.0)
+            hit = fo & (alpha <= step[:, None] * (1.0 + 1e-12) + 1e-15)
+            s[todo[out_rows]] = np.where(hit, bound, moved)
+            free[todo[out_rows]] = fo & ~hit
+        # In the box: the optimality conditions at the bound coefficients.
+        in_rows = np.flatnonzero(inside)
+        if in_rows.size:
+            zi, fi, Gi = z[in_rows], ft[in_rows], Gt[in_rows]
+            r = c[todo[in_rows]] + np.einsum("rmk,rk->rm", Gi, zi)
+            grad = np.einsum("rmk,rm->rk", Gi, r)  # of |r|^2 / 2
+            dist = np.sqrt(np.add.reduce(r * r, axis=1))
+            tol = 1e-12 * norms[todo[in_rows]] * dist[:, None]
+            # s = +1 needs grad <= 0, s = -1 needs grad >= 0; free ones need grad = 0
+            viol = np.where(fi, np.abs(grad) - tol, grad * zi - tol)
+            worst = np.argmax(np.where(fi, -np.inf, viol), axis=1)
+            rows_i = np.arange(in_rows.size)
+            optimal = np.logical_and.reduce(viol <= 0.0, axis=1)
+            optimal |= dist <= 1e-12 * scale[todo[in_rows]]  # reached the point: inside
+            ok_free = np.logical_and.reduce(~fi | (viol <= 0.0), axis=1)
+            s[todo[in_rows]] = zi
+            out[todo[in_rows[optimal]]] = dist[optimal]
+            go = ~optimal & ok_free & (viol[rows_i, worst] > 0.0) & ~fi[rows_i, worst]
+            free[todo[in_rows[go]], worst[go]] = True
+            # a free coefficient off its optimum (round-off in the solve): leave it to SciPy
+            stuck = ~optimal & ~go
+            todo_done = np.zeros(todo.size, dtype=bool)
+            todo_done[in_rows[optimal]] = True
+            for j in in_rows[stuck]:
+                out[todo[j]] = _bvls(G[todo[j]], c[todo[j]])
+                todo_done[j] = True
+            todo = todo[~todo_done]
+    for i in todo:  # did not settle: ties in degenerate geometry
+        out[i] = _bvls(G[i], c[i])
     return out
 
 
