@@ -208,6 +208,37 @@ def test_near_parallel_generators_are_merged_within_the_angle_tolerance():
     _same_points(z.vertices, ref.vertices, tol)
 
 
+@pytest.mark.parametrize("m", [5, 6])
+@pytest.mark.parametrize("angle", [1e-12, 1e-9, 1e-8, 1e-6])
+def test_near_degenerate_generators_stay_within_the_angle_tolerance(m, angle):
+    """A generator ``angle`` off parallel and one ``angle`` off a hyperplane of m - 1 others.
+
+    Around ANGLE_TOL the construction merges or not, groups a hyperplane or not, and skips
+    subsets that are dependent within it; the facets still contain every corner, the vertices'
+    hull is the zonotope, and the H-representation (by LP) exceeds it by about ANGLE_TOL S only.
+    """
+    rng = np.random.default_rng(m)
+    G = rng.normal(size=(m, m + 1))
+    u = G[:, 0] / np.linalg.norm(G[:, 0])
+    v = rng.normal(size=m)
+    v -= v @ u * u
+    v /= np.linalg.norm(v)
+    n = np.linalg.svd(G[:, : m - 1])[0][:, -1]
+    w = G[:, : m - 1] @ rng.normal(size=m - 1)
+    H = np.c_[G, 1.7 * (np.cos(angle) * u + np.sin(angle) * v), w + angle * np.linalg.norm(w) * n]
+    z = zonotope(H)
+    S = _scale(H)
+    pts = _corners(H, np.zeros(m))
+    assert (z.normals @ pts.T - z.offsets[:, None]).max() <= 1e-12 * S
+    D = rng.normal(size=(25, m))
+    D /= np.linalg.norm(D, axis=1)[:, None]
+    support = np.abs(D @ H).sum(axis=1)
+    np.testing.assert_allclose((D @ z.vertices.T).max(axis=1), support, atol=1e-12 * S)
+    for d, h in zip(D, support):
+        res = linprog(-d, A_ub=z.normals, b_ub=z.offsets, bounds=(None, None), method="highs")
+        assert -res.fun - h <= 2e-8 * S  # ~4e-9 measured at 1e-8; HiGHS's own tolerance is 1e-7
+
+
 # --------------------------------------------------------------------------- flat
 def _flat_reference(G, c, rank, tol):
     """Facets in the affine hull (its coordinates) and vertices of the flat zonotope."""
@@ -303,6 +334,31 @@ def test_a_stack_equals_its_states_one_by_one(m, monkeypatch):
     np.testing.assert_array_equal(small.normals, batch.normals)
     np.testing.assert_allclose(small.offsets, batch.offsets, rtol=1e-14, atol=0.0)
     np.testing.assert_array_equal(small.generic, batch.generic)
+
+
+def test_a_6d_stack_needs_its_facets_and_little_more(monkeypatch):
+    """200 states of 9 generators in 6-D, facets and margins (some outside): peak memory.
+
+    With the work blocks lowered to 4096 values, what is left is the part that grows
+    with the stack: the packed facets (measured: 3.1 times their size, the subset facets
+    once more before packing, the SVD and the margins).
+    """
+    import tracemalloc
+
+    monkeypatch.setattr(_zonohedron, "BLOCK", 1 << 12)
+    N, m, k = 200, 6, 9
+    rng = np.random.default_rng(1)
+    G, C = rng.normal(size=(N, m, k)), 3.0 * rng.normal(size=(N, m))
+    margin_batch(zonotope_batch(G[:2], C[:2]))
+    tracemalloc.start()
+    try:
+        margins = margin_batch(zonotope_batch(G, C))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert (margins < 0).any()
+    facets = N * max_facet_count(m, k) * (m + 1) * 8
+    assert peak < 4 * facets
 
 
 def test_vertices_of_m_ge_4_only_on_request():

@@ -33,6 +33,13 @@ Degenerate cases, as in 3-D (:mod:`._zonohedron`):
   from merged generators (:mod:`._generators`, :mod:`._batch`).
 * *All generators in one hyperplane* within ``ANGLE_TOL`` (full rank by the
   SVD, but only just) flag the state ``flat``: it is built in its affine hull.
+* *Nearly dependent subsets* (``|n|`` just above ``ANGLE_TOL``) give sliver
+  facets whose normals carry a relative error of about ``1e-16 / |n|``, so
+  membership of another generator in their hyperplane is decided to that
+  precision only; skipping those just below it loses slivers of about that
+  width.  The facets stay supporting, and the polytope is exact to within a
+  few ``ANGLE_TOL`` times the summed generator lengths (the tests measure
+  ``4e-9`` of it at ``1e-8`` rad).
 
 Vertices (computed only on request: their number grows as ``k^(m - 1)``) are
 named by their sign vectors, as in 3-D: every vertex of a zonotope of reduced
