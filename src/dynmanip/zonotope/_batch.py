@@ -79,8 +79,9 @@ class ZonotopeBatch:
         Dimension of each zonotope (< m where flat).
     generic : (N,) bool ndarray
         Full rank and generators in generic position (none zero, no two
-        parallel, in 3-D no three coplanar): the closed forms of
-        :mod:`dynmanip.zonotope` apply.
+        parallel, in 3-D no three coplanar, in m-D no m - 1 dependent and no
+        m in one hyperplane): ``facet_count(m, k)`` facets; for m <= 3 the
+        closed forms of :mod:`dynmanip.zonotope` apply.
     tolerance : (N,) ndarray
         Absolute membership tolerance of each zonotope.
     vertices : list of (v_i, m) ndarray or None
@@ -90,7 +91,8 @@ class ZonotopeBatch:
     edges : (N, m, k) ndarray or None
         The generators in the order of the facet construction: for m = 2
         oriented into the upper half-plane and sorted by angle (the boundary
-        walk), for m = 3 canonically oriented; valid on ``generic`` rows.
+        walk), for m = 3 canonically oriented, for m >= 4 as given; valid on
+        ``generic`` rows.
     """
 
     center: NDArray[np.float64]
