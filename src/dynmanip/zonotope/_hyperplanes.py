@@ -160,9 +160,14 @@ def _cofactors(X: NDArray[np.float64]) -> NDArray[np.float64]:
     minors = X[:, 0]  # (m, ...): the 1 x 1 minors of column 0
     for j, (rows, sub, sign) in enumerate(_laplace_tables(m), start=1):
         column = X[:, j]
-        nxt = sign[0] * column[rows[:, 0]] * minors[sub[:, 0]]
+        nxt = column[rows[:, 0]]
+        nxt *= minors[sub[:, 0]]
+        if sign[0] < 0:
+            np.negative(nxt, out=nxt)
+        term = np.empty_like(nxt)
         for t in range(1, j + 1):
-            nxt += sign[t] * column[rows[:, t]] * minors[sub[:, t]]
+            np.multiply(column[rows[:, t]], minors[sub[:, t]], out=term)
+            (np.add if sign[t] > 0 else np.subtract)(nxt, term, out=nxt)
         minors = nxt
     # minors[i] leaves out row m - 1 - i; n_j = (-1)^j minor without row j.
     out = minors[::-1].copy()
