@@ -237,7 +237,9 @@ def test_analyses_built_on_r_star_refuse_a_mixed_task():
             call()
     # with weights each of them runs
     weighted = arm.with_task_scale([1.0, 1.0, 0.5])
-    assert sweep(weighted, samples=4).stats.count == 4
+    summary = sweep(weighted, samples=4).to_dict()
+    assert summary["states"] == 4 and summary["task_axes"] == ["x", "y", "rz"]
+    assert summary["task_scale"] == [1.0, 1.0, 0.5]
     assert dm.velocity_sweep(weighted, q, [1, 1, 1], [0, 1]).radius[0] > 0
 
 

@@ -160,7 +160,7 @@ def sweep(
     >>> res.stats.count, bool(res.global_radius <= res.mean_radius)
     (500, True)
     """
-    require_radius(robot, "sweep")
+    units = require_radius(robot, "sweep")
     spec = sweep_spec(
         robot,
         grid=grid,
@@ -195,4 +195,6 @@ def sweep(
         mean_radius=total.sum_moving / n,
         mean_radius_static=total.sum_static / n,
         scheduler=scheduler,
+        task_axes=tuple(robot.task_axes),
+        task_scale=None if units.scale is None else tuple(float(w) for w in units.scale),
     )

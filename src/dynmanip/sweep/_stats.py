@@ -136,6 +136,10 @@ class SweepResult:
     mean_radius, mean_radius_static : float
     scheduler : str
         ``"in-process"`` or the Dask scheduler address.
+    task_axes : tuple of str
+        The task components r* was measured in.
+    task_scale : tuple of float or None
+        Their weights (None: the task's own units).
     """
 
     robot: str
@@ -146,11 +150,15 @@ class SweepResult:
     mean_radius: float
     mean_radius_static: float
     scheduler: str
+    task_axes: tuple[str, ...] = ()
+    task_scale: tuple[float, ...] | None = None
 
     def to_dict(self) -> dict:
         s, st = self.spec, self.stats
         return {
             "robot": self.robot,
+            "task_axes": list(self.task_axes),
+            "task_scale": None if self.task_scale is None else list(self.task_scale),
             "states": s.count,
             "mode": "grid (cell-centred)" if s.grid is not None else "samples",
             "grid": s.grid,

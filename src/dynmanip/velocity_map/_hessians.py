@@ -36,7 +36,10 @@ def check_hessians(H: ArrayLike, *, name: str = "H") -> NDArray[np.float64]:
     if arr.ndim != 3 or arr.shape[1] != arr.shape[2] or arr.shape[1] == 0:
         raise ValueError(f"{name} must have shape (m, n, n), got {arr.shape}")
     if arr.shape[0] not in (1, 2, 3):
-        raise ValueError(f"{name} must have 1, 2 or 3 task rows m, got {arr.shape[0]}")
+        raise ValueError(
+            f"{name} must have 1, 2 or 3 task rows m, got {arr.shape[0]}: the velocity-bias map "
+            "works on tasks of at most three components (choose them with --axes / axes=)"
+        )
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must contain only finite numbers")
     asym = np.abs(arr - arr.transpose(0, 2, 1)).max()
