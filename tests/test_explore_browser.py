@@ -1,14 +1,26 @@
 """``dynmanip explore`` in a real, headless Chromium (Debian's ``chromium``, driven by Playwright).
 
 Each test starts the command line on a free port, as a user would, and talks
-to it over loopback only.  The page-update latency (key press on a
-joint-velocity slider -> the new frame's readouts in the DOM) is measured and
-printed twice: with the 3-D scene, which Chromium renders in software here
-(no GPU), and with the canvas hidden (the server, the websocket and the DOM
-alone).  Both are asserted only against generous bounds (1 s and 3 s, ten
-and thirty times the 100 ms target) so that a loaded 2-core machine does not
-fail the suite, while a page that stopped following the controls does.
-``benchmarks/bench_explore.py`` measures the analysis behind a move.
+to it over loopback only.
+
+Page-update latency, as measured here: from the ``keydown`` event of an
+ArrowRight on a joint-velocity slider (read with ``performance.now()`` in a
+capturing listener) to the end of the first animation frame after the
+readouts first show the new state's r* -- in that frame a one-pixel
+``readPixels`` of the scene's WebGL canvas waits until the GPU (here
+SwiftShader, in software: no GPU) has finished drawing the frame that
+carries the new scene, so the time covers the websocket both ways, the
+analysis, viser's client applying the batch and the render.  Moves are
+single key presses 0.3 s apart; the median and the spread are printed and,
+with ``DYNMANIP_LATENCY_JSON=FILE``, written to FILE.  The target is 100 ms;
+the test asserts only a median under 1 s, because on a shared 2-core
+machine the scheduling of Chromium's processes alone moves the median by
+100-200 ms (the numbers are in the README).  ``benchmarks/bench_explore.py``
+measures the analysis behind a move (target 5 ms on the Panda).
+
+Chromium runs with ``--use-angle=swiftshader --enable-unsafe-swiftshader``:
+ANGLE's SwiftShader backend chosen explicitly renders the page's frames
+several times faster here than the default software fallback.
 
 Set ``DYNMANIP_SCREENSHOT_DIR`` (e.g. ``docs/images``) to keep the screenshots
 the README shows.  Without a Chromium executable the tests skip, saying so.
@@ -17,6 +29,7 @@ the README shows.  Without a Chromium executable the tests skip, saying so.
 from __future__ import annotations
 
 import http.client
+import json
 import os
 import re
 import selectors
@@ -43,7 +56,8 @@ pytestmark = pytest.mark.skipif(
 )
 
 STARTUP_TIMEOUT = 90.0  # s: importing pinocchio and viser on a busy 2-core machine
-LATENCY_BOUND_MS = 1000.0  # generous: the target is 100 ms, the machine is shared
+LATENCY_TARGET_MS = 100.0  # issue 13, printed beside the measurement
+LATENCY_BOUND_MS = 1000.0  # asserted on the median: ten times the target, the machine is shared
 
 
 class Served:
@@ -184,76 +198,130 @@ def _port_is_free(port: int) -> bool:
 
 
 def _probe_latency(page) -> None:
-    """Record the time of each key press and of each new frame's arrival in the DOM."""
+    """Record each key press, each new frame's arrival in the readouts (with its r*) and
+    the end of the next animation frame, after a readPixels of the scene's canvas."""
     page.evaluate(
         """() => {
-          const probe = window.__dm = {pressed: [], frames: []};
+          const probe = window.__dm = {pressed: [], shown: [], drawn: {}};
+          const canvas = document.querySelector('canvas');
+          const gl = canvas && canvas.getContext('webgl2');  // viser's own context
+          const pixel = new Uint8Array(4);
           window.addEventListener('keydown', () => probe.pressed.push(performance.now()), true);
           new MutationObserver(() => {
             const el = document.getElementById('dm-readouts');
             const f = el && +el.dataset.frame;
-            if (f && f !== probe.last) {
-              probe.last = f; probe.frames.push([f, performance.now()]);
-            }
+            if (!f || f === probe.last) return;
+            probe.last = f;
+            const r = document.getElementById('dm-radius').textContent;
+            probe.shown.push([f, performance.now(), r]);
+            requestAnimationFrame(() => {
+              if (gl) gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
+              probe.drawn[f] = performance.now();
+            });
           }).observe(document.body, {subtree: true, childList: true, attributes: true});
         }"""
     )
 
 
-def _moves(p: Page, thumb, arm, count: int) -> list[float]:
-    """Press ArrowRight ``count`` times; after each, wait for the r* of the new state and
-    return the milliseconds from each key press to its frame's arrival in the DOM."""
-    latencies = []
+def _moves(p: Page, thumb, arm, count: int) -> list[tuple[float, float]]:
+    """Press ArrowRight ``count`` times, 0.3 s apart; after each, wait for the r* of the new
+    state and its drawn frame.  Returns (ms to the readouts, ms to the drawn frame) per move."""
+    out = []
     for _ in range(count):
         before = p.frame()
         thumb.press("ArrowRight")
         qd1 = float(thumb.get_attribute("aria-valuenow"))
         want = f"{dm.analyze(arm, CASE_A_Q, [qd1, 1.0, 1.0]).radius:.3f}"
         p.page.wait_for_function(
-            f"document.getElementById('dm-radius').textContent === '{want}' && "
-            f"+document.getElementById('dm-readouts').dataset.frame > {before}",
+            f"""() => window.__dm.shown.some(([f, t, r]) => f > {before} && r === '{want}'
+                      && window.__dm.drawn[f] !== undefined)""",
             timeout=30_000,
         )
         probe = p.page.evaluate("window.__dm")
         pressed = probe["pressed"][-1]
-        arrived = [t for f, t in probe["frames"] if f > before and t >= pressed]
-        latencies.append(arrived[0] - pressed)
-        time.sleep(0.2)
-    return latencies
+        f, shown, _ = next(e for e in probe["shown"] if e[0] > before and e[2] == want)
+        out.append((shown - pressed, probe["drawn"][str(f)] - pressed))
+        time.sleep(0.3)
+    return out
+
+
+def _latency_record(label: str, moves: list[tuple[float, float]]) -> dict:
+    drawn = [d for _, d in moves]
+    shown = [s for s, _ in moves]
+    return {
+        "page": label,
+        "drawn_ms": [round(d, 1) for d in drawn],
+        "shown_ms": [round(s, 1) for s in shown],
+        "median_drawn_ms": round(statistics.median(drawn), 1),
+        "quartiles_drawn_ms": [round(float(v), 1) for v in np.percentile(drawn, [25, 75])],
+        "median_shown_ms": round(statistics.median(shown), 1),
+        "load_average": round(os.getloadavg()[0], 2),
+    }
+
+
+def _report_latency(records: list[dict], capsys) -> None:
+    with capsys.disabled():
+        print()
+        for r in records:
+            (q1, q3), d = r["quartiles_drawn_ms"], r["drawn_ms"]
+            print(
+                f"explorer page update after a key press, {r['page']}: median "
+                f"{r['median_drawn_ms']:.0f} ms to the drawn frame (quartiles {q1:.0f}-{q3:.0f}, "
+                f"range {min(d):.0f}-{max(d):.0f}), {r['median_shown_ms']:.0f} ms to the "
+                f"readouts, over {len(d)} moves; target {LATENCY_TARGET_MS:.0f} ms; software "
+                f"WebGL, load average {r['load_average']:.1f} on {os.cpu_count()} cores"
+            )
+    keep = os.environ.get("DYNMANIP_LATENCY_JSON")
+    if keep:
+        what = (
+            "ms from the keydown on a joint-velocity slider to the new r* in the readouts "
+            "(shown_ms) and to the end of the next animation frame, after a readPixels of "
+            "the scene's canvas (drawn_ms)"
+        )
+        doc = {"what": what, "target_ms": LATENCY_TARGET_MS, "cpus": os.cpu_count()}
+        Path(keep).write_text(json.dumps({**doc, "pages": records}, indent=1) + "\n")
+
+
+def _measure_latency(p: Page, arm, label: str) -> dict:
+    """Ten moves of joint 1's speed from Figure 1's state, measured, and back again."""
+    expected0 = f"{dm.analyze(arm, CASE_A_Q, [1, 1, 1]).radius:.3f}"
+    p.page.wait_for_function(
+        f"document.getElementById('dm-radius').textContent === '{expected0}'", timeout=30_000
+    )
+    _probe_latency(p.page)
+    thumb = p.slider("joint1 dot")
+    thumb.focus()
+    moves = _moves(p, thumb, arm, 10)
+    assert float(thumb.get_attribute("aria-valuenow")) == pytest.approx(1.10)
+    assert p.text("radius") == f"{dm.analyze(arm, CASE_A_Q, [1.10, 1, 1]).radius:.3f}"
+    for _ in range(10):  # back to Figure 1's state
+        thumb.press("ArrowLeft")
+    p.page.wait_for_function(
+        f"document.getElementById('dm-radius').textContent === '{expected0}'", timeout=30_000
+    )
+    thumb.blur()
+    return _latency_record(label, moves)
 
 
 def test_velocity_slider_updates_radius_in_chromium(serve, browser, tmp_path, capsys):
     s = serve("--robot", "chiacchio3")
     assert s.host == "127.0.0.1"
-    p = Page(browser, s.url)
     arm = dm.chiacchio3()
-    expected0 = f"{dm.analyze(arm, CASE_A_Q, [1, 1, 1]).radius:.3f}"
-    p.page.wait_for_function(f"document.getElementById('dm-radius').textContent === '{expected0}'")
-    _probe_latency(p.page)
-    thumb = p.slider("joint1 dot")
-    thumb.focus()
-    full = _moves(p, thumb, arm, 6)
-    assert float(thumb.get_attribute("aria-valuenow")) == pytest.approx(1.06)
-    assert p.text("radius") == f"{dm.analyze(arm, CASE_A_Q, [1.06, 1, 1]).radius:.3f}"
-    shot = p.screenshot("explore-chiacchio3.png", tmp_path)
+    p = Page(browser, s.url)
+    records = [_measure_latency(p, arm, "1280x800")]
+    shot = p.screenshot("explore-chiacchio3.png", tmp_path)  # Figure 1's state, for the README
     _assert_not_blank(shot, (70, 130, 220))
-    # the same moves with the 3-D canvas hidden: the server, the socket and the DOM alone
-    p.page.add_style_tag(content="canvas{display:none !important}")
-    pipeline = _moves(p, thumb, arm, 6)
-    with capsys.disabled():
-        for label, ms in (("with the scene", full), ("readouts alone", pipeline)):
-            print(
-                f"\nexplorer page update after a key press, {label}: median "
-                f"{statistics.median(ms):.0f} ms, max {max(ms):.0f} ms over {len(ms)} moves "
-                "(target 100 ms; software WebGL, no GPU)",
-                end="",
-            )
-        print()
-    assert statistics.median(pipeline) < LATENCY_BOUND_MS
-    assert statistics.median(full) < 3 * LATENCY_BOUND_MS
     assert p.errors == [], p.errors
     assert p.hosts == {f"127.0.0.1:{s.port}"}, p.hosts  # nothing fetched from elsewhere
     p.page.close()
+    # viser's own URL option for a slow renderer: draw the scene at half the resolution
+    p = Page(browser, s.url + "/?fixedDpr=0.5")
+    records.append(_measure_latency(p, arm, "1280x800 at ?fixedDpr=0.5"))
+    assert p.errors == [], p.errors
+    p.page.close()
+    _report_latency(records, capsys)
+    for r in records:
+        assert r["median_drawn_ms"] < LATENCY_BOUND_MS, r
     rc, elapsed, err = s.stop(signal.SIGTERM)
     with capsys.disabled():
         print(f"explorer stopped {elapsed:.2f} s after SIGTERM")
@@ -336,10 +404,7 @@ def _listeners(port: int) -> list[str]:
     return out
 
 
-def test_security_loopback_assets_only_and_garbage_survived(serve):
-    import viser
-    from websockets.sync.client import connect
-
+def test_security_loopback_and_assets_only(serve):
     s = serve("--robot", "chiacchio3")  # no --host: the default
     if os.path.exists("/proc/net/tcp"):
         assert _listeners(s.port) == ["0100007F"]  # 127.0.0.1 only, no IPv6, no 0.0.0.0
@@ -356,23 +421,79 @@ def test_security_loopback_assets_only_and_garbage_survived(serve):
         "//etc/passwd",
     ):
         assert _get(s.port, path) == 404, path
-    protocol = [f"viser-v{viser.__version__}"]
-    for garbage in (b"\x00\xffnot msgpack", "a text frame", b"\x81\xa4type\xa7Nothing"):
-        with connect(f"ws://127.0.0.1:{s.port}", subprotocols=protocol) as ws:
-            ws.send(garbage)
-            try:
-                while True:
-                    ws.recv(timeout=5)
-            except Exception:  # the server closes this connection, and only this one
-                pass
-    assert s.proc.poll() is None, "the server died"
-    assert _get(s.port, "/") == 200
-    with connect(f"ws://127.0.0.1:{s.port}", subprotocols=protocol) as ws:
-        assert len(ws.recv(timeout=10)) > 0  # a new page still gets the scene
     rc, _, err = s.stop()
-    assert rc == 0
-    assert "malformed message" in err and "Traceback" not in err, err
-    assert all(line.startswith("dynmanip explore:") for line in err.splitlines()), err
+    assert rc == 0, err
+
+
+def _drain(ws, seconds: float) -> int:
+    """Bytes received on ``ws`` within ``seconds`` (raises if the server closed it)."""
+    got, end = 0, time.monotonic() + seconds
+    while (left := end - time.monotonic()) > 0:
+        try:
+            got += len(ws.recv(timeout=left))
+        except TimeoutError:
+            break
+    return got
+
+
+def test_garbage_websocket_messages_are_ignored_and_logged(serve, browser):
+    """Garbage on one connection: logged and skipped; that connection, the server and a page
+    in Chromium (another client) go on working."""
+    import msgspec
+    import viser
+    from websockets.sync.client import connect
+
+    s = serve("--robot", "chiacchio3")
+    p = Page(browser, s.url)
+    uuid = p.page.locator("label", has_text=re.compile(r"^joint1 dot$")).first.get_attribute("for")
+    update = {"type": "GuiUpdateMessage", "uuid": uuid}
+    garbage = [
+        b"\x00\xffnot msgpack",  # not msgpack
+        "a text frame",  # viser's client sends binary frames only
+        msgspec.msgpack.encode({"type": "NoSuchMessage", "x": 1}),  # unknown type
+        msgspec.msgpack.encode({"type": "GuiUpdateMessage"}),  # fields missing
+        msgspec.msgpack.encode({**update, "updates": {"value": "fast"}}),  # value: wrong type
+        msgspec.msgpack.encode({**update, "updates": {"no_such_property": 1.0}}),
+        msgspec.msgpack.encode({**update, "updates": 5}),  # updates: not a mapping
+        msgspec.msgpack.encode([1, 2, 3]),  # msgpack, not a mapping
+    ]
+    protocol = [f"viser-v{viser.__version__}"]
+    camera = {
+        "type": "ViewerCameraMessage",
+        "wxyz": (1.0, 0.0, 0.0, 0.0),
+        "position": (0.0, 0.0, 5.0),
+        "fov": 0.5,
+        "near": 0.01,
+        "far": 100.0,
+        "image_height": 600,
+        "image_width": 800,
+        "look_at": (0.0, 0.0, 0.0),
+        "up_direction": (0.0, 1.0, 0.0),
+    }
+    with connect(f"ws://127.0.0.1:{s.port}", subprotocols=protocol) as ws:
+        assert _drain(ws, 2.0) > 0  # the scene, as a page gets it
+        ws.send(msgspec.msgpack.encode(camera))  # viser counts a client from its first camera
+        for g in garbage:
+            ws.send(g)
+        time.sleep(0.5)
+        assert s.proc.poll() is None, "the server died"
+        # the same connection still works: a valid move on it reaches the page in Chromium
+        ws.send(msgspec.msgpack.encode({**update, "updates": {"value": 2.5}}))
+        want = f"{dm.analyze(dm.chiacchio3(), CASE_A_Q, [2.5, 1.0, 1.0]).radius:.3f}"
+        p.page.wait_for_function(
+            f"document.getElementById('dm-radius').textContent === '{want}'", timeout=30_000
+        )
+        assert _drain(ws, 1.0) > 0  # and the new frame reaches this connection too
+    assert _get(s.port, "/") == 200
+    assert p.errors == [], p.errors
+    rc, _, err = s.stop()
+    assert rc == 0, err
+    lines = err.splitlines()
+    assert "Traceback" not in err, err
+    assert all(line.startswith("dynmanip explore:") for line in lines), err
+    assert sum("ignored a malformed message" in line for line in lines) == 5, err
+    assert sum("could not be applied" in line for line in lines) == 3, err
+    assert "closed a connection" not in err, err
 
 
 def test_other_host_is_explicit_and_warned(serve):

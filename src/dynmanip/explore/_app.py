@@ -3,12 +3,15 @@
 This layer is thin on purpose.  Control callbacks only note that something
 changed; one worker thread reads the current control values, asks the
 Explorer for a :class:`~._model.Frame` (all the analysis and geometry) and
-copies it into the scene and the readouts.  Moves that arrive while a frame
-is being drawn are folded into the next one, so a fast drag never queues
-stale work.  Bad values from a client (NaN, out of range, the wrong type) are
-clipped or ignored and logged; the last good frame stays on the page.
+copies it into the :class:`~._scene.Scene` and the readouts, as one batch.
+Moves that arrive while a frame is being drawn are folded into the next
+one, so a fast drag never queues stale work.  Bad values from a client
+(NaN, out of range, the wrong type) are clipped or ignored and logged; the
+last good frame stays on the page; a malformed websocket frame is skipped
+and logged by :mod:`._wire`.
 
-viser is imported here only, when an :class:`ExplorerApp` is made.
+viser is imported only when an :class:`ExplorerApp` is made (here, in
+:mod:`._scene` and in :mod:`._wire`).
 """
 
 from __future__ import annotations
@@ -20,23 +23,13 @@ import time
 
 import numpy as np
 
+from . import _wire
 from ._model import Explorer, Frame, direction_from_angles
+from ._scene import Scene
 
 __all__ = ["ExplorerApp"]
 
 log = logging.getLogger("dynmanip.explore")
-
-COLORS = {
-    "arm": (40, 40, 40),
-    "polytope": (70, 130, 220),
-    "edges": (20, 50, 120),
-    "ellipsoid": (235, 125, 30),
-    "gravity": (120, 120, 120),
-    "ball": (30, 170, 80),
-    "x_grav": (30, 80, 230),
-    "x_vel": (10, 10, 10),
-    "direction": (200, 0, 200),
-}
 
 LEGEND = (
     '<div style="font-size:0.8em;padding:0 8px;color:#444">'
@@ -73,7 +66,6 @@ class ExplorerApp:
         import viser
 
         self.explorer = explorer
-        self._viser = viser
         preset = explorer.presets[0]
         q0 = np.asarray(preset.q if q is None else q, dtype=float)
         qd0 = np.asarray(preset.qd if qd is None else qd, dtype=float)
@@ -86,6 +78,7 @@ class ExplorerApp:
         self.frames_drawn = 0
         self.last_frame: Frame | None = None
 
+        _wire.install()  # malformed client messages: logged and skipped, connection kept
         server = viser.ViserServer(host=host, port=port, label="dynmanip explore", verbose=False)
         # Sharing would open a tunnel to a public relay: the explorer serves this machine only.
         server.request_share_url = self._refuse_share  # type: ignore[method-assign]
@@ -93,7 +86,7 @@ class ExplorerApp:
         self.server = server
         self._scale = explorer.default_scale(q0, qd0)
         self._build_gui(q0, qd0, preset)
-        self._build_scene(meshes)
+        self._scene = Scene(server, explorer, meshes, self._q_values(), self._scale)
         server.on_client_connect(self._on_connect)
         self._worker = threading.Thread(target=self._work, name="explore-frames", daemon=True)
         self._worker.start()
@@ -190,93 +183,6 @@ class ExplorerApp:
         for handle in [self._payload, self._elevation, *self._show.values()]:
             if handle is not None:
                 handle.on_update(self._on_slider)
-
-    # ----------------------------------------------------------------- scene
-    def _build_scene(self, meshes) -> None:
-        ex, scene = self.explorer, self.server.scene
-        arm = ex.robot.link_points(self._q_values())
-        length = float(np.linalg.norm(np.diff(arm, axis=0), axis=1).sum()) or 1.0
-        self._length = length
-        w = 0.012 * length
-        scene.set_up_direction("+y" if ex.planar else "+z")
-        # Shadows cost most of a frame in a software renderer (no GPU), and say nothing here.
-        scene.configure_default_lights(enabled=True, cast_shadow=False)
-        scene.configure_environment_map(None)  # image-based lighting: a second costly pass
-        if ex.planar:
-            scene.add_grid(
-                "/grid", width=4 * length, height=4 * length, plane="xy", position=(0.0, 0.0, -0.01)
-            )
-        else:
-            scene.add_grid("/grid", width=3 * length, height=3 * length, plane="xy")
-        kw = {"side": "double", "cast_shadow": False, "receive_shadow": False}
-        empty_v, empty_f = np.zeros((3, 3), np.float32), np.array([[0, 1, 2]], np.uint32)
-        self._nodes = {
-            name: scene.add_mesh_simple(
-                f"/capability/{name}", empty_v, empty_f, color=COLORS[name], opacity=opacity, **kw
-            )
-            for name, opacity in (
-                ("polytope", 0.35),
-                ("gravity", 0.3),
-                ("ellipsoid", 0.35),
-                ("ball", 0.35),
-            )
-        }
-        seg = np.zeros((1, 2, 3), np.float32)
-        self._edges = scene.add_line_segments(
-            "/capability/edges", seg, COLORS["edges"], thickness=0.15 * w
-        )
-        self._direction = scene.add_line_segments(
-            "/capability/direction", seg, COLORS["direction"], thickness=0.4 * w
-        )
-        self._arrows = scene.add_arrows(
-            "/capability/arrows",
-            np.zeros((2, 2, 3), np.float32) + [[[0, 0, 0], [0, 0, 1e-3]]],
-            np.array([COLORS["x_grav"], COLORS["x_vel"]], dtype=np.uint8),
-            shaft_radius=0.35 * w,
-            head_radius=0.9 * w,
-            head_length=2.5 * w,
-        )
-        self._links = scene.add_line_segments(
-            "/arm/links", seg, COLORS["arm"], thickness=w if not meshes else 0.3 * w
-        )
-        self._ee = scene.add_icosphere("/arm/end_effector", radius=1.2 * w, color=(0, 0, 0))
-        self._visuals = []
-        for i, (visual, mesh) in enumerate(meshes):
-            if visual.color is not None:
-                h = scene.add_mesh_simple(
-                    f"/arm/visual/{i}",
-                    np.asarray(mesh.vertices),
-                    np.asarray(mesh.faces),
-                    color=visual.color,
-                )
-            else:
-                h = scene.add_mesh_trimesh(f"/arm/visual/{i}", mesh)
-            self._visuals.append(h)
-        self._set_initial_camera(arm)
-
-    def _set_initial_camera(self, arm) -> None:
-        """Frame the arm and its polytope: head-on for a planar arm, from the front-right else."""
-        cam, L = self.server.initial_camera, self._length
-        f = self.explorer.frame(
-            self._q_values(), np.zeros(self.explorer.robot.n), scale=self._scale
-        )
-        arm = self.explorer.arm_extent(self._q_values())
-        pts = np.vstack([arm, f.polytope.vertices]) if not f.polytope.empty else arm
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        center, size = 0.5 * (lo + hi), float(np.max(hi - lo)) or L
-        if self.explorer.planar:
-            # the control panel covers the right third of the page: look right of centre
-            x, y = float(center[0] + 0.3 * size), float(center[1])
-            cam.look_at = (x, y, 0.0)
-            cam.position = (x, y, 3.2 * size)
-            cam.up = (0.0, 1.0, 0.0)
-            cam.fov = math.radians(30.0)
-        else:
-            view = np.array([1.1, -1.3, 0.7]) * size
-            look = center + 0.25 * size * np.array([1.3, 1.1, 0.0]) / np.hypot(1.3, 1.1)
-            cam.look_at = tuple(float(c) for c in look)
-            cam.position = tuple(float(c) for c in look + view)
-            cam.up = (0.0, 0.0, 1.0)
 
     def _on_connect(self, client) -> None:
         if not self.explorer.planar:
@@ -436,43 +342,16 @@ class ExplorerApp:
 
     def _draw(self, f: Frame, scale: float, sample) -> None:
         show = {k: bool(h.value) for k, h in self._show.items()}
-        f32 = np.float32
-        with self.server.atomic():
-            for name, mesh, key in (
-                ("polytope", f.polytope, "polytope"),
-                ("ellipsoid", f.ellipsoid, "ellipsoids"),
-                ("gravity", f.ellipsoid_gravity_only, "ellipsoids"),
-                ("ball", f.ball, "ball"),
-            ):
-                node = self._nodes[name]
-                if mesh.empty or not show[key]:
-                    node.visible = False
-                    continue
-                node.vertices = mesh.vertices.astype(f32)
-                node.faces = mesh.faces.astype(np.uint32)
-                node.visible = True
-            edges = f.polytope_edges
-            self._edges.visible = show["polytope"] and edges.shape[0] > 0
-            if edges.shape[0]:
-                self._edges.points = edges.astype(f32)
-            self._arrows.points = f.arrows.astype(f32)
-            self._arrows.visible = show["arrows"]
-            line = f.direction_line
-            self._direction.visible = bool(np.linalg.norm(line[0, 1] - line[0, 0]) > 0)
-            self._direction.points = line.astype(f32)
-            self._links.points = np.stack([f.arm[:-1], f.arm[1:]], axis=1).astype(f32)
-            self._ee.position = tuple(f.arm[-1])
-            for h, T in zip(self._visuals, f.link_poses):
-                h.position = tuple(T[:3, 3])
-                h.wxyz = tuple(self._viser.transforms.SO3.from_matrix(T[:3, :3]).wxyz)
-            html = f.readouts.html(scale, self.frames_drawn + 1)
-            if sample is not None:
-                i, t = sample
-                html = html.replace(
-                    "</table>",
-                    f'<tr><td>time</td><td id="dm-time" style="text-align:right;'
-                    f'font-family:monospace">{t:.3f}</td><td>s (sample {i})</td></tr></table>',
-                )
+        html = f.readouts.html(scale, self.frames_drawn + 1)
+        if sample is not None:
+            i, t = sample
+            html = html.replace(
+                "</table>",
+                f'<tr><td>time</td><td id="dm-time" style="text-align:right;'
+                f'font-family:monospace">{t:.3f}</td><td>s (sample {i})</td></tr></table>',
+            )
+        with self.server.atomic():  # the scene and the readouts reach the page as one batch
+            self._scene.draw(f, show)
             self._readouts.content = html
         self.server.flush()
         self.last_frame = f
