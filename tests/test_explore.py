@@ -363,3 +363,66 @@ def test_bad_values_from_a_client_are_logged_and_ignored(caplog):
         assert np.allclose(app.last_frame.analysis.terms.qd, [1.0, 4.0, 1.0])
     finally:
         app.close()
+
+
+def test_garbage_frames_keep_the_connection_and_are_logged(caplog):
+    """Without a browser: garbage on a raw websocket, then a valid move on the same one."""
+    pytest.importorskip("viser")
+    import msgspec
+    import viser
+    from websockets.sync.client import connect
+
+    from dynmanip.explore import ExplorerApp
+    from dynmanip.explore._scene import grid_segments
+
+    lines, axes = grid_segments(1.0, 0.25, -0.01)
+    assert lines.shape == (
+        2 * 8,
+        2,
+        3,
+    )  # -1, -0.75, .., 1 but 0, along x and y and axes.shape == (2, 2, 3)
+    assert np.all(lines[..., 2] == np.float32(-0.01)) and not np.any(np.all(lines == 0, axis=-1))
+    app = ExplorerApp(Explorer(dm.chiacchio3()), host="127.0.0.1", port=0)
+    uuid = app._qd[0]._impl.uuid
+    camera = {
+        "type": "ViewerCameraMessage",
+        "wxyz": (1.0, 0.0, 0.0, 0.0),
+        "position": (0.0, 0.0, 5.0),
+        "fov": 0.5,
+        "near": 0.01,
+        "far": 100.0,
+        "image_height": 600,
+        "image_width": 800,
+        "look_at": (0.0, 0.0, 0.0),
+        "up_direction": (0.0, 1.0, 0.0),
+    }
+    try:
+        with caplog.at_level(logging.WARNING, logger="dynmanip.explore"):
+            url = f"ws://127.0.0.1:{app.port}"
+            with connect(url, subprotocols=[f"viser-v{viser.__version__}"]) as ws:
+                ws.send(msgspec.msgpack.encode(camera))
+                for garbage in (
+                    b"\x92\xc1",
+                    "text",
+                    msgspec.msgpack.encode({"type": "Nope"}),
+                    msgspec.msgpack.encode(
+                        {"type": "GuiUpdateMessage", "uuid": uuid, "updates": 1}
+                    ),
+                ):
+                    ws.send(garbage)
+                move = {"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": 3.0}}
+                ws.send(msgspec.msgpack.encode(move))
+                deadline = time.monotonic() + 20
+                while app._qd[0].value != 3.0 and time.monotonic() < deadline:
+                    time.sleep(0.02)
+                while time.monotonic() < deadline:
+                    f = app.last_frame
+                    if f is not None and f.analysis.terms.qd[0] == 3.0:
+                        break
+                    time.sleep(0.02)
+        want = dm.analyze(dm.chiacchio3(), Q1, [3.0, 1.0, 1.0]).radius
+        assert app.last_frame.readouts.radius == pytest.approx(want)
+        assert caplog.text.count("ignored a malformed message") == 3, caplog.text
+        assert caplog.text.count("could not be applied") == 1, caplog.text
+    finally:
+        app.close()
