@@ -9,12 +9,17 @@ the URDF's visual meshes).  The states are a seeded random walk inside the
 joint limits, as a drag produces them.  Target: under 5 ms per move (issue 13),
 judged on the median; the 95th and 99th percentiles are printed beside it.
 
-The page-side latency (the move reaching the browser's DOM) is measured by
-``tests/test_explore_browser.py``.
+With ``--server`` (needs the ``[explore]`` extra) it also times the server's
+side of a move, with no page connected: copying the Frame into a real viser
+scene and the readouts (``ExplorerApp._draw``: the messages of the changed
+properties queued), and encoding that batch for the wire as viser's sender
+does (msgpack of the messages, zstd, the arrays appended raw), with the
+bytes a move sends.  The page-side latency (the move reaching the browser
+and drawn) is measured by ``tests/test_explore_browser.py``.
 
 Run (from the repository root)::
 
-    PYTHONPATH=src python benchmarks/bench_explore.py [--moves 2000] [--robot panda]
+    PYTHONPATH=src python benchmarks/bench_explore.py [--moves 2000] [--robot panda] [--server]
 
 Not part of the test suite.
 """
@@ -39,6 +44,7 @@ def main() -> int:
     parser.add_argument("--robot", default="panda")
     parser.add_argument("--moves", type=int, default=2000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--server", action="store_true", help="also time the viser side")
     args = parser.parse_args()
 
     import dynmanip as dm
@@ -81,7 +87,58 @@ def main() -> int:
         f"{'met' if p50 < TARGET_MS else 'NOT met'}; load average {os.getloadavg()[0]:.1f} "
         f"on {os.cpu_count()} cores (the tails are other processes taking the core)"
     )
+    if args.server:
+        _bench_server(ex, robot, visuals, args, d, scale)
     return 0 if p50 < TARGET_MS else 1
+
+
+def _bench_server(ex, robot, visuals, args, d, scale) -> None:
+    """Time ExplorerApp._draw and the wire encoding of its batch (no page connected)."""
+    import msgspec
+    import zstandard
+
+    from dynmanip.explore import ExplorerApp, load_meshes
+
+    meshes = load_meshes(visuals)
+    app = ExplorerApp(ex, host="127.0.0.1", port=0, meshes=meshes)
+    queued = []
+    ws = app.server._websock_server  # record what a move queues for the page
+    original = ws.queue_message
+
+    def record(message) -> None:
+        queued.append(message)
+        original(message)
+
+    ws.queue_message = record
+    zstd = zstandard.ZstdCompressor(level=1)
+    rng = np.random.default_rng(args.seed)
+    q = np.asarray(ex.presets[0].q, dtype=float)
+    qd = np.zeros(robot.n)
+    moves = min(args.moves, 500)
+    draw, encode, sizes = np.empty(moves), np.empty(moves), np.empty(moves)
+    try:
+        for k in range(moves):
+            qd[rng.integers(robot.n)] += rng.normal(0, 0.1)
+            f = ex.frame(q, np.clip(qd, -2, 2), direction=d, scale=scale)
+            queued.clear()
+            t0 = time.perf_counter()
+            app._draw(f, scale, None)
+            t1 = time.perf_counter()
+            buffers: list = []
+            body = msgspec.msgpack.encode(
+                {"messages": tuple(m.as_serializable_dict(buffers) for m in queued)}
+            )
+            wire = len(zstd.compress(body)) + sum(b.nbytes for b in buffers)
+            t2 = time.perf_counter()
+            draw[k], encode[k], sizes[k] = t1 - t0, t2 - t1, wire
+    finally:
+        app.close()
+    print(
+        f"server side of a move ({len(meshes)} meshes drawn): into the viser scene median "
+        f"{1e3 * np.median(draw):.2f} ms (p95 {1e3 * np.percentile(draw, 95):.2f}), encoding "
+        f"for the wire median {1e3 * np.median(encode):.2f} ms, {np.median(sizes) / 1e3:.1f} kB "
+        f"per move, over {moves} moves"
+    )
 
 
 if __name__ == "__main__":
