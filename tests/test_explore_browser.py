@@ -4,26 +4,28 @@ Each test starts the command line on a free port, as a user would, and talks
 to it over loopback only.
 
 Page-update latency, as measured here: from the ``keydown`` event of an
-ArrowRight on a joint-velocity slider (read with ``performance.now()`` in a
-capturing listener) to the end of the first animation frame after the
-readouts first show the new state's r* -- in that frame a one-pixel
-``readPixels`` of the scene's WebGL canvas waits until the GPU (here
-SwiftShader, in software: no GPU) has finished drawing the frame that
-carries the new scene, so the time covers the websocket both ways, the
-analysis, viser's client applying the batch and the render.  Moves are
-single key presses 0.3 s apart; the median and the spread are printed and,
-with ``DYNMANIP_LATENCY_JSON=FILE``, written to FILE.  The target is 100 ms;
-the test asserts only a median under 1 s, because on a shared 2-core
-machine the scheduling of Chromium's processes alone moves the median by
-100-200 ms (the numbers are in the README).  ``benchmarks/bench_explore.py``
-measures the analysis behind a move (target 5 ms on the Panda).
+ArrowRight on a joint-velocity slider (``performance.now()`` in a capturing
+listener) to the end of the first animation frame after the readouts first
+show the new state's r*.  In that frame a one-pixel ``readPixels`` of the
+scene's WebGL canvas waits until the renderer (SwiftShader here: no GPU) has
+drawn the frame that carries the new scene, so the time covers the
+websocket both ways, the analysis, viser's client applying the batch and the
+render.  Ten single key presses 0.3 s apart are measured on a 1280x800 page
+and again with viser's ``?fixedDpr=0.5`` (the scene at half resolution);
+medians, quartiles and ranges are printed and, with
+``DYNMANIP_LATENCY_JSON=FILE``, written to FILE.  The target is 100 ms; the
+test asserts only a median under 1 s, because on this shared 2-core machine
+without a GPU the medians were 280-400 ms (160-200 ms at half resolution)
+and a loaded CI runner must not fail the suite.
 
-Chromium runs with ``--use-angle=swiftshader --enable-unsafe-swiftshader``:
-ANGLE's SwiftShader backend chosen explicitly renders the page's frames
-several times faster here than the default software fallback.
+Chromium runs with its default flags: ``--use-angle=swiftshader
+--enable-unsafe-swiftshader`` put the readouts on the page sooner but let
+frames queue in the GPU process, so the drawn frame came later (1.4 s against
+0.6 s, measured with the readPixels above).
 
-Set ``DYNMANIP_SCREENSHOT_DIR`` (e.g. ``docs/images``) to keep the screenshots
-the README shows.  Without a Chromium executable the tests skip, saying so.
+``benchmarks/bench_explore.py`` measures the server's side of a move.  Set
+``DYNMANIP_SCREENSHOT_DIR`` (e.g. ``docs/images``) to keep the screenshots the
+README shows.  Without a Chromium executable the tests skip, saying so.
 """
 
 from __future__ import annotations
