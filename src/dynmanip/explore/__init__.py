@@ -14,7 +14,9 @@ of it but the serving can be tested without a browser:
 * :mod:`._visuals` -- the URDF's visual meshes, read only from its package;
 * :func:`read_trajectory` -- the ``--trajectory`` CSV (case C's wider table too);
 * :class:`ExplorerApp` -- the viser page around an Explorer (viser, an
-  optional dependency in the ``[explore]`` extra, is imported only there).
+  optional dependency in the ``[explore]`` extra, is imported only there,
+  in :mod:`._scene` -- the scene nodes, updated in place -- and in
+  :mod:`._wire` -- malformed client messages logged and skipped).
 """
 
 from ._geometry import Mesh, Placement, ball_mesh, ellipsoid_mesh, polytope_edges, polytope_mesh
