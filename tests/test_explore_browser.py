@@ -15,7 +15,7 @@ and again with viser's ``?fixedDpr=0.5`` (the scene at half resolution);
 medians, quartiles and ranges are printed and, with
 ``DYNMANIP_LATENCY_JSON=FILE``, written to FILE.  The target is 100 ms; the
 test asserts only a median under 1 s, because on this shared 2-core machine
-without a GPU the medians were 280-420 ms (160-200 ms at half resolution)
+without a GPU the medians were 250-420 ms (150-200 ms at half resolution)
 and a loaded CI runner must not fail the suite.
 
 Chromium runs with its default flags: ``--use-angle=swiftshader
