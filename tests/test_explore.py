@@ -190,8 +190,10 @@ def test_bad_controls_are_refused_with_a_message(arm):
         arm.frame(Q1, [math.nan, 0, 0])
     with pytest.raises(ValueError, match="scale"):
         arm.frame(Q1, QD1, scale=0.0)
-    with pytest.raises(ValueError, match="2-D or 3-D"):
+    with pytest.raises(ValueError, match="two or three linear task components"):
         Explorer(_one_axis_robot())
+    with pytest.raises(ValueError, match="has x,y,rz"):  # angular: not a point in space
+        Explorer(dm.chiacchio3(axes="x,y,rz"))
 
 
 def _one_axis_robot():

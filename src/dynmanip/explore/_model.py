@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..analysis import CapabilityAnalysis, analyze
-from ..robot import PlanarChain
+from ..robot import PlanarChain, is_angular
 from ._geometry import (
     Mesh,
     Placement,
@@ -239,10 +239,11 @@ class Explorer:
         visual_links=(),
         visual_origins: ArrayLike | None = None,
     ) -> None:
-        if robot.m not in (2, 3):
+        if robot.m not in (2, 3) or any(is_angular(a) for a in robot.task_axes):
             raise ValueError(
-                f"the explorer draws 2-D or 3-D tasks; {robot.name} has {robot.m} task axis "
-                "(use --axes with two or three of x, y, z)"
+                f"the explorer draws the polytope in space at the end-effector, so it takes two "
+                f"or three linear task components; {robot.name} has "
+                f"{','.join(robot.task_axes)} (use --axes with two or three of x, y, z)"
             )
         if trajectory is not None and trajectory.n != robot.n:
             raise ValueError(
