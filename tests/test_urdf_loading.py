@@ -85,7 +85,8 @@ def test_a_clean_file_gives_the_numbers_pinocchio_gives_it(rng, spatial4):
     data = model.createData()
     for q, qd in _states(rng, 4):
         M, C, G, *_ = _terms(spatial4, q, qd)
-        np.testing.assert_array_equal(np.triu(M), np.triu(pin.crba(model, data, q)))
+        # batch_terms runs crba in the world convention, which fills all of M
+        np.testing.assert_array_equal(M, pin.crba(model, data, q, pin.Convention.WORLD))
         np.testing.assert_allclose(C + G, pin.rnea(model, data, q, qd, np.zeros(4)), rtol=1e-14)
 
 

@@ -32,7 +32,7 @@ try:  # numpy >= 2.0 names; older releases fall back to numpy.linalg below
 except (ImportError, AttributeError):  # pragma: no cover - depends on the numpy release
     _CHOLESKY = _SOLVE = _SVD_FULL = _SVD_REDUCED = None
 
-__all__ = ["RANK_RTOL", "cholesky_diagonal", "numerical_rank", "solve", "svd"]
+__all__ = ["RANK_RTOL", "cholesky_diagonal", "left_singular", "numerical_rank", "solve", "svd"]
 
 RANK_RTOL = 1e-9
 """Relative tolerance below which a singular value counts as zero: a matrix whose
@@ -89,6 +89,32 @@ def svd(A: NDArray[np.float64]):
     if total != total:  # pragma: no cover - LAPACK did not converge (the input is finite)
         return np.linalg.svd(A, full_matrices=m > n)  # raises LinAlgError as numpy does
     return U, s, Vt
+
+
+def left_singular(A: NDArray[np.float64]):
+    """Left singular vectors and singular values of a stack ``A (..., m, n)``: ``U, s``.
+
+    ``U (..., m, m)``, ``s (..., p)`` with ``p = min(m, n)``: those of :func:`svd`
+    to round-off, each column of ``U`` up to its sign.  For a wide ``A``
+    (``m < n``: the ``3 x 7`` maps of an arm) it factors the transpose, a view
+    already in LAPACK's column order (``A^T = W S V^T`` gives ``U = V``), in
+    about half the time of factoring ``A``.  Rows of numerical rank below m
+    (:data:`RANK_RTOL`), whose ``U`` spans a flat zonotope's hull, are
+    factored as :func:`svd` does, so that hull keeps its basis.
+    """
+    m, n = A.shape[-2:]
+    if m >= n or _SVD_REDUCED is None or A.size == 0:
+        return svd(A)[:2]
+    _, s, Vt = _SVD_REDUCED(A.swapaxes(-1, -2))
+    total = np.add.reduce(s, axis=None)
+    if total != total:  # pragma: no cover - LAPACK did not converge (the input is finite)
+        return svd(A)[:2]
+    U = Vt.swapaxes(-1, -2)
+    thin = ~(s[..., m - 1] > RANK_RTOL * s[..., 0])
+    if np.logical_or.reduce(thin, axis=None):
+        U, s = U.copy(), s.copy()
+        U[thin], s[thin] = svd(A[thin])[:2]
+    return U, s
 
 
 def numerical_rank(s: NDArray[np.float64]) -> NDArray[np.int64]:

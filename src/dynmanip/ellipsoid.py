@@ -143,7 +143,7 @@ def ellipsoid_from_map(A: ArrayLike, center: ArrayLike | None = None) -> Ellipso
     A = check_matrix("A", A)
     m = A.shape[0]
     c = np.zeros(m) if center is None else check_vector("center", center, m)
-    U, s, _ = _linalg.svd(A[None])
+    U, s = _linalg.left_singular(A[None])
     axes, radii = principal_axes(U, s)
     return Ellipsoid(center=c, axes=axes[0], radii=radii[0])
 

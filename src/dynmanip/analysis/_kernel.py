@@ -138,7 +138,7 @@ def evaluate(
         raise StateError(failure[1], state=failure[0], states=len(gens))
     N, m, n = gens.shape
     if N:
-        U, s = _linalg.svd(gens)[:2]
+        U, s = _linalg.left_singular(gens)
     else:
         U, s = np.zeros((0, m, m)), np.zeros((0, min(m, n)))
     axes, radii = principal_axes(U, s)

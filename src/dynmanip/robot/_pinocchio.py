@@ -166,6 +166,15 @@ class Robot:
             data = self._local.data = self._model.createData()
             return data
 
+    @property
+    def _pool(self):
+        """This thread's ``pinocchio.ModelPool`` of one model, for its batched RNEA."""
+        try:
+            return self._local.pool
+        except AttributeError:
+            pool = self._local.pool = self._pin.ModelPool(self._model, 1)
+            return pool
+
     # ------------------------------------------------------------------ builders
     @classmethod
     def from_urdf(
@@ -344,29 +353,30 @@ class Robot:
             Q, QD = check_states(self.n, Q, QD)
         N, n, m = Q.shape[0], self.n, self.m
         M = np.empty((N, n, n))
-        C = np.empty((N, n))
-        G = np.empty((N, n))
         J = np.empty((N, m, n))
         jdq = np.empty((N, m))
         x = np.empty((N, m))
         pin, model, data, fid, lwa = self._pin, self._model, self._data, self._frame_id, self._lwa
         rows, zeros = self._rows, self._zeros
         fk, classical = pin.forwardKinematics, pin.getFrameClassicalAcceleration
-        place, jac = pin.updateFramePlacement, pin.computeFrameJacobian
-        crba, grav, nle = pin.crba, pin.computeGeneralizedGravity, pin.nonLinearEffects
-        oMf = data.oMf
+        place, jac = pin.updateFramePlacement, pin.getFrameJacobian
+        crba, world = pin.crba, pin.Convention.WORLD
         for i in range(N):
-            q, qd = Q[i], QD[i]
-            # Classical acceleration first: the calls below overwrite data.v and data.a.
-            fk(model, data, q, qd, zeros)
+            q = Q[i]
+            # Classical acceleration first: crba overwrites data.a; it leaves oMi and J
+            # (the joint Jacobians) for the frame Jacobian and placement, and fills all of M.
+            fk(model, data, q, QD[i], zeros)
             jdq[i] = classical(model, data, fid, lwa).linear[rows]
-            place(model, data, fid)
-            x[i] = oMf[fid].translation[rows]
-            J[i] = jac(model, data, q, fid, lwa).reshape(6, n)[:3][rows]  # (6,) when n = 1
-            M[i] = crba(model, data, q)
-            G[i] = grav(model, data, q)
-            C[i] = nle(model, data, q, qd)
-        np.copyto(M, M.swapaxes(1, 2), where=self._lower)  # crba fills the upper triangle
+            M[i] = crba(model, data, q, world)
+            J[i] = jac(model, data, fid, lwa).reshape(6, n)[:3][rows]  # (6,) when n = 1
+            x[i] = place(model, data, fid).translation[rows]
+        # C + G and G for the whole stack in two calls (RNEA at qdd = 0, and at rest)
+        nle, G = np.empty((n, N), order="F"), np.empty((n, N), order="F")
+        if N:
+            rest = np.zeros((n, N), order="F")
+            pin.rneaInParallel(1, self._pool, Q.T, QD.T, rest, nle)
+            pin.rneaInParallel(1, self._pool, Q.T, rest, rest, G)
+        G, C = G.T, nle.T
         with np.errstate(invalid="ignore"):  # inf - inf where G overflows: check_terms names it
             C -= G
         return build(BatchTerms, q=Q, qd=QD, M=M, C=C, G=G, J=J, jdot_qdot=jdq, x=x)
