@@ -17,8 +17,22 @@ Three paths, in one run, on one core:
   ``pycapacity.robot.acceleration_ellipsoid(J, M, t_max)``.
 
 Each path is timed ``--repeat`` times over its own number of states and the best
-time is kept (the machine may be shared).  The three paths' r* are checked to
-agree before anything is printed.
+time is kept (the machine may be shared); by default the clock is this
+process's CPU time (``--clock cpu``: time spent waiting for a shared core does
+not count, for any path), ``--clock wall`` measures wall time.  The three
+paths' r* are checked to agree before anything is printed.
+
+Beside the three paths it prints, for the Panda:
+
+* the **dynamics floor**: pinocchio's own terms per state called from Python
+  (the peer's five pinocchio calls, nothing converted) and in C++
+  (``abaInParallel`` over a stack, one thread);
+* the **profile** of the batched path on one chunk: where a state's time goes
+  (pinocchio terms, the mass-matrix check, the ``J M^-1`` solve, the SVD, the
+  zonotope facets, ...);
+* the **multicore** rate: ``analyze_batch`` in one and in two worker processes
+  at once (wall time), and the speed-up;
+* each target (``TARGETS``) met, or missed by how much.
 
 Run (from the repository root)::
 
@@ -43,7 +57,8 @@ import warnings  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-TARGETS = {"batched": 100.0, "single": 20.0}  # x the peer path, on the Panda
+TARGETS = {"batched": 200.0, "single": 40.0}  # x the peer path, on the Panda (issue 15)
+CLOCKS = {"cpu": time.process_time, "wall": time.perf_counter}
 
 
 def _states(robot, count: int, seed: int):
@@ -87,16 +102,117 @@ def _peer_path(robot):
     return one
 
 
-def _time(fn, repeat: int) -> tuple[float, object]:
+def _time(fn, repeat: int, clock=time.process_time) -> tuple[float, object]:
     best, out = np.inf, None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = clock()
         out = fn()
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, clock() - t0)
     return best, out
 
 
-def bench_robot(name: str, counts: dict[str, int], repeat: int, seed: int) -> dict:
+def dynamics_floor(robot, Q, QD, repeat: int, clock) -> dict:
+    """Microseconds per state of pinocchio's own terms, from Python and in C++."""
+    import pinocchio as pin
+
+    model, fid = robot.pinocchio_model, robot.frame_id
+    data = model.createData()
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    zeros = np.zeros(robot.n)
+
+    def python_loop():
+        for q, qd in zip(Q, QD):
+            pin.crba(model, data, q)
+            pin.nonLinearEffects(model, data, q, qd)
+            pin.computeFrameJacobian(model, data, q, fid, lwa)
+            pin.forwardKinematics(model, data, q, qd, zeros)
+            pin.getFrameClassicalAcceleration(model, data, fid, lwa)
+
+    pool = pin.ModelPool(model, 1)
+    QT, QDT = Q.T.copy(order="F"), QD.T.copy(order="F")
+    out = np.empty_like(QT)
+    t_py, _ = _time(python_loop, repeat, clock)
+    t_cpp, _ = _time(
+        lambda: pin.abaInParallel(1, pool, QT, QDT, np.zeros_like(QT), out), repeat, clock
+    )
+    N = len(Q)
+    return {"pinocchio_python": 1e6 * t_py / N, "aba_cpp": 1e6 * t_cpp / N}
+
+
+def profile(robot, Q, QD, repeat: int, clock) -> dict:
+    """Microseconds per state of each step of the batched path on one chunk of ``len(Q)`` states."""
+    from dynmanip import _linalg
+    from dynmanip._validation import check_mass_matrix
+    from dynmanip.analysis._api import _batch
+    from dynmanip.capability import margin_batch, polytope_generators, range_failure
+    from dynmanip.dynamics import acceleration_map, gravity_bias_from_map, velocity_bias_from_map
+    from dynmanip.ellipsoid import principal_axes
+    from dynmanip.robot import torque_limits
+    from dynmanip.zonotope import zonotope_batch
+
+    lo, hi = torque_limits(robot)
+    N = len(Q)
+    steps = {}
+
+    def step(name, fn):
+        t, out = _time(fn, repeat, clock)
+        steps[name] = 1e6 * t / N
+        return out
+
+    terms = step("terms (pinocchio, Robot.batch_terms)", lambda: robot.batch_terms(Q, QD))
+    step("mass-matrix check (Cholesky)", lambda: check_mass_matrix(terms.M))
+    JMinv = step("J M^-1 (batched solve)", lambda: acceleration_map(terms.J, terms.M))
+
+    def biases():
+        x_vel = velocity_bias_from_map(JMinv, terms.C, terms.jdot_qdot)
+        x_grav = gravity_bias_from_map(JMinv, terms.G)
+        gens, center = polytope_generators(JMinv, lo, hi, x_vel + x_grav)
+        range_failure(gens, center, x_vel, x_grav)
+        return gens, center
+
+    gens, center = step("biases, generators, range check", biases)
+    U, s = step("SVD (rank, ellipsoid)", lambda: _linalg.left_singular(gens))
+    step("ellipsoid axes", lambda: principal_axes(U, s))
+    P = step("zonotope facets", lambda: zonotope_batch(gens, center, svd=(U, s)))
+    step("r* (margin)", lambda: margin_batch(P))
+    total = _time(lambda: _batch(terms, lo, hi, None, robot.name, True), repeat, clock)[0]
+    steps["result objects, checks (the rest)"] = max(
+        0.0, 1e6 * total / N - sum(v for k, v in steps.items() if not k.startswith("terms"))
+    )
+    return steps
+
+
+def _rate_in_worker(name: str, count: int, seed: int, repeat: int) -> float:
+    """Wall seconds of ``analyze_batch`` on ``count`` states (run in a worker process)."""
+    from dynmanip import analyze_batch, load_robot
+
+    robot = load_robot(name)
+    Q, QD = _states(robot, count, seed)
+    analyze_batch(robot, Q[:64], QD[:64])
+    return _time(lambda: analyze_batch(robot, Q, QD), repeat, time.perf_counter)[0]
+
+
+def multicore(name: str, count: int, seed: int, repeat: int, workers: int = 2) -> dict:
+    """States per second of ``analyze_batch`` in one worker process, then ``workers`` at once."""
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor
+
+    rates = {}
+    for k in (1, workers):
+        with ProcessPoolExecutor(k, mp_context=mp.get_context("spawn")) as pool:
+            jobs = [pool.submit(_rate_in_worker, name, count, seed + i, repeat) for i in range(k)]
+            seconds = [j.result() for j in jobs]
+        rates[k] = sum(count / t for t in seconds)  # each worker's best run, all at once
+    return {
+        "states": count,
+        "workers": workers,
+        "one_process_states_per_second": rates[1],
+        "states_per_second": rates[workers],
+        "speedup": rates[workers] / rates[1],
+    }
+
+
+def bench_robot(name: str, counts: dict[str, int], repeat: int, seed: int, clock) -> dict:
     from dynmanip import analyze, analyze_batch, load_robot
 
     robot = load_robot(name)
@@ -107,9 +223,9 @@ def bench_robot(name: str, counts: dict[str, int], repeat: int, seed: int) -> di
     analyze(robot, Q[0], QD[0])
     peer(Q[0], QD[0])
 
-    t_b, res = _time(lambda: analyze_batch(robot, Q[:nb], QD[:nb]), repeat)
-    t_s, single = _time(lambda: [analyze(robot, Q[i], QD[i]) for i in range(ns)], repeat)
-    t_p, peer_r = _time(lambda: [peer(Q[i], QD[i]) for i in range(npeer)], repeat)
+    t_b, res = _time(lambda: analyze_batch(robot, Q[:nb], QD[:nb]), repeat, clock)
+    t_s, single = _time(lambda: [analyze(robot, Q[i], QD[i]) for i in range(ns)], repeat, clock)
+    t_p, peer_r = _time(lambda: [peer(Q[i], QD[i]) for i in range(npeer)], repeat, clock)
 
     # the paths compute the same thing (r* where the origin is inside the polytope)
     k = min(ns, npeer)
@@ -118,7 +234,13 @@ def bench_robot(name: str, counts: dict[str, int], repeat: int, seed: int) -> di
     np.testing.assert_allclose(np.array(peer_r[:k]), r_single, rtol=1e-6, atol=1e-6)
 
     rate = {"batched": nb / t_b, "single": ns / t_s, "peer": npeer / t_p}
+    extra = {}
+    if name == "panda":
+        chunk = Q[: min(nb, 4096)], QD[: min(nb, 4096)]
+        extra["floor_us_per_state"] = dynamics_floor(robot, *chunk, repeat, clock)
+        extra["profile_us_per_state"] = profile(robot, *chunk, repeat, clock)
     return {
+        **extra,
         "robot": name,
         "n": robot.n,
         "m": robot.m,
@@ -183,11 +305,23 @@ def main(argv=None) -> int:
     parser.add_argument("--peer", type=int, default=300, help="states for the peer path")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--clock", choices=sorted(CLOCKS), default="cpu")
+    parser.add_argument(
+        "--multicore", type=int, default=20000, help="states per worker process (0: skip)"
+    )
     parser.add_argument("--json", default=None, help="also write the results to this file")
     args = parser.parse_args(argv)
     counts = {"batched": args.batched, "single": args.single, "peer": args.peer}
     info = machine()
-    results = [bench_robot(r, counts, args.repeat, args.seed) for r in args.robots.split(",")]
+    info["clock"] = args.clock
+    clock = CLOCKS[args.clock]
+    results = [
+        bench_robot(r, counts, args.repeat, args.seed, clock) for r in args.robots.split(",")
+    ]
+    cores = None
+    if args.multicore and "panda" in args.robots.split(","):
+        cores = multicore("panda", args.multicore, args.seed, args.repeat)
+    info["load_average_1min_after"] = os.getloadavg()[0]
 
     print("machine:", json.dumps(info))
     print()
@@ -203,18 +337,50 @@ def main(argv=None) -> int:
                 f"{r['robot']:<11} {path:<8} {r['states'][path]:>7} {rate:>11.0f} "
                 f"{1e6 / rate:>10.1f} {ratio:>8.1f}"
             )
-    print()
     for r in results:
-        if r["robot"] != "panda":
-            continue
-        for path, target in TARGETS.items():
-            got = r["ratio_to_peer"][path]
-            verdict = "met" if got >= target else f"MISSED by {target / got:.2f}x"
-            print(f"target panda {path} >= {target:g}x peer: {got:.1f}x -> {verdict}")
+        if r["robot"] == "panda":
+            _report_panda(r, cores)
     if args.json:
         with open(args.json, "w") as fh:
-            json.dump({"machine": info, "results": results}, fh, indent=2)
+            json.dump({"machine": info, "results": results, "multicore": cores}, fh, indent=2)
     return 0
+
+
+def _report_panda(r: dict, cores: dict | None) -> None:
+    us = r["us_per_state"]
+    floor = r["floor_us_per_state"]
+    print()
+    print("panda, dynamics floor (us/state):")
+    print(f"  pinocchio's terms called from Python   {floor['pinocchio_python']:7.2f}")
+    print(f"  abaInParallel in C++ (one thread)      {floor['aba_cpp']:7.2f}")
+    ratio = us["batched"] / floor["pinocchio_python"]
+    print(f"  batched analysis / the Python floor    {ratio:7.2f}x")
+    print()
+    print("panda, profile of the batched path on one chunk (us/state):")
+    steps = r["profile_us_per_state"]
+    total = sum(steps.values())
+    for name, t in steps.items():
+        print(f"  {name:<40} {t:6.2f}  {100 * t / total:4.0f} %")
+    print(f"  {'sum':<40} {total:6.2f}")
+    if cores is not None:
+        print()
+        print(
+            f"panda, multicore (wall time, {cores['states']} states per process): "
+            f"1 process {cores['one_process_states_per_second']:.0f} states/s, "
+            f"{cores['workers']} processes {cores['states_per_second']:.0f} states/s, "
+            f"speed-up {cores['speedup']:.2f}x"
+        )
+    print()
+    for path, target in TARGETS.items():
+        got = r["ratio_to_peer"][path]
+        if got >= target:
+            verdict = "met"
+        else:
+            need = us["peer"] / target
+            verdict = (
+                f"MISSED by {target / got:.2f}x (needs {need:.1f} us/state, takes {us[path]:.1f})"
+            )
+        print(f"target panda {path} >= {target:g}x peer: {got:.1f}x -> {verdict}")
 
 
 if __name__ == "__main__":
