@@ -246,6 +246,29 @@ def test_linalg_helpers_equal_numpy_linalg(rng):
     assert np.isnan(diag[1]).all()
 
 
+def test_left_singular_is_the_svd_up_to_column_signs(rng):
+    """The fast factorization (of the transpose) keeps U and s; rank-deficient rows exactly."""
+    for m, n in [(1, 1), (2, 1), (2, 3), (3, 3), (3, 7), (1, 6), (3, 40)]:
+        A = rng.normal(size=(50, m, n)) * rng.uniform(1e-3, 1e3, size=(50, 1, n))
+        U, s, _ = np.linalg.svd(A)
+        got_U, got_s = linalg.left_singular(A)
+        np.testing.assert_allclose(got_s, s, rtol=1e-12, atol=1e-13 * s.max())
+        # same columns up to their signs: U^T got_U is diagonal with entries +-1
+        overlap = np.einsum("nim,nij->nmj", U, got_U)
+        np.testing.assert_allclose(abs(overlap), np.broadcast_to(np.eye(m), overlap.shape),
+                                   atol=1e-10)  # fmt: skip
+    # a rank-deficient row (its U spans a flat zonotope's hull) is factored as svd does
+    A = rng.normal(size=(4, 3, 7))
+    A[1] = np.outer([1.0, 2.0, 3.0], rng.normal(size=7))  # rank 1
+    A[2] = 0.0
+    U, s = linalg.left_singular(A)
+    for i in (1, 2):
+        want = linalg.svd(A[i : i + 1])
+        np.testing.assert_array_equal(U[i], want[0][0])
+        np.testing.assert_array_equal(s[i], want[1][0])
+    assert linalg.left_singular(np.zeros((0, 3, 7)))[0].shape == (0, 3, 3)
+
+
 def test_mass_matrix_check_keeps_its_thresholds(rng):
     check = validation.check_mass_matrix
     for _ in range(200):

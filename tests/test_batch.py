@@ -168,6 +168,28 @@ def test_batched_path_rejects_bad_mass_matrices_naming_the_state(bad_M, message,
         analyze_terms_batch(terms, tau_min=-np.ones(n), tau_max=np.ones(n))
 
 
+def test_a_bad_state_past_the_kernels_stack_is_named_by_its_row(rng):
+    """A chunk larger than KERNEL_STATES runs the kernel in stacks; the error names the row."""
+    from dynmanip.analysis import analyze_terms_batch
+    from dynmanip.analysis._kernel import KERNEL_STATES
+    from dynmanip.dynamics import BatchTerms
+
+    N, n = KERNEL_STATES + 40, 3
+    bad = KERNEL_STATES + 17
+    M = np.broadcast_to(np.eye(n), (N, n, n)).copy()
+    M[bad] = -np.eye(n)
+    zeros = np.zeros((N, n))
+    terms = BatchTerms(zeros, zeros, M, zeros, zeros, rng.normal(size=(N, 2, n)),
+                       np.zeros((N, 2)), np.zeros((N, 2)))  # fmt: skip
+    with pytest.raises(ValueError, match=f"state {bad}: M must be positive definite"):
+        analyze_terms_batch(terms, tau_min=-np.ones(n), tau_max=np.ones(n))
+    M[bad] = np.eye(n)
+    whole = analyze_terms_batch(terms, tau_min=-np.ones(n), tau_max=np.ones(n))
+    one = analyze_terms_batch(terms[bad : bad + 1], tau_min=-np.ones(n), tau_max=np.ones(n))
+    assert len(whole) == N
+    np.testing.assert_array_equal(whole.offsets[bad], one.offsets[0])
+
+
 def test_singular_mass_matrix_is_rejected_by_the_single_state_path():
     arm = planar_chain([1.0, 1e-9, 1.0], [1.0, 1.0, 1.0], tau_limits=[10, 10, 10])
     with pytest.raises(ValueError, match="M must be positive definite"):

@@ -28,7 +28,7 @@ from ..capability import AccelerationPolytope, empirical_beta
 from ..dynamics import BatchTerms, DynamicsTerms
 from ..ellipsoid import Ellipsoid
 from ..robot import torque_limits
-from ._kernel import Evaluation, evaluate, states_per_call
+from ._kernel import KERNEL_STATES, Evaluation, evaluate, states_per_call
 from ._results import BatchAnalysis, CapabilityAnalysis, DirectionalCapability
 
 __all__ = [
@@ -186,6 +186,17 @@ def analyze_terms_batch(
 def _batch(
     terms: BatchTerms, lo, hi, d, robot: str, facets: bool, polytopes: bool = False
 ) -> BatchAnalysis:
+    N = len(terms)
+    if N > KERNEL_STATES:  # the kernel's work arrays stay in cache: about 10 % faster
+        parts = []
+        for start in range(0, N, KERNEL_STATES):
+            try:
+                part = _batch(terms[start : start + KERNEL_STATES], lo, hi, d, robot, facets,
+                              polytopes)  # fmt: skip
+            except StateError as exc:
+                raise exc.shifted(start, N) from None
+            parts.append(part)
+        return BatchAnalysis.concatenate(parts)
     r = evaluate(terms, lo, hi, d)
     P = r.polytopes
     return build(

@@ -47,13 +47,21 @@ from ..dynamics import (
 from ..ellipsoid import principal_axes
 from ..zonotope import ZonotopeBatch, max_facet_count, zonotope_batch
 
-__all__ = ["FACET_BUDGET", "Evaluation", "evaluate", "states_per_call"]
+__all__ = ["FACET_BUDGET", "KERNEL_STATES", "Evaluation", "evaluate", "states_per_call"]
 
 FACET_BUDGET = 1 << 24
 """Facet values (normals and offsets) one :func:`evaluate` call holds at most: 128 MB.
 
 A 7-joint arm's polytopes have 42 facets, so this is 99 864 states; a 200-joint
 chain's have 39 800, so 105 states a call."""
+
+
+KERNEL_STATES = 1024
+"""States per :func:`evaluate` call of the batched analysis (a chunk is cut into such stacks).
+
+A 7-joint arm's per-pair work arrays of 1024 states (about 2 MB each) stay in
+a core's cache; at 4096 they do not, and the kernel runs about 10 % slower.
+Fewer states than this add numpy's per-call costs back."""
 
 
 def states_per_call(m: int, n: int) -> int:
