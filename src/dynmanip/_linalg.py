@@ -106,14 +106,13 @@ def left_singular(A: NDArray[np.float64]):
     if m >= n or _SVD_REDUCED is None or A.size == 0:
         return svd(A)[:2]
     _, s, Vt = _SVD_REDUCED(A.swapaxes(-1, -2))
-    total = np.add.reduce(s, axis=None)
-    if total != total:  # pragma: no cover - LAPACK did not converge (the input is finite)
-        return svd(A)[:2]
+    full = s[..., m - 1] > RANK_RTOL * s[..., 0]  # False for NaN: LAPACK did not converge
     U = Vt.swapaxes(-1, -2)
-    thin = ~(s[..., m - 1] > RANK_RTOL * s[..., 0])
-    if np.logical_or.reduce(thin, axis=None):
-        U, s = U.copy(), s.copy()
-        U[thin], s[thin] = svd(A[thin])[:2]
+    if np.logical_and.reduce(full, axis=None):
+        return U, s
+    thin = ~full  # and svd raises LinAlgError for a row that does not converge
+    U, s = U.copy(), s.copy()
+    U[thin], s[thin] = svd(A[thin])[:2]
     return U, s
 
 

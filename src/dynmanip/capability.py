@@ -76,13 +76,13 @@ def out_of_range(gens: NDArray[np.float64], center: NDArray[np.float64]) -> NDAr
     """
     R = ACCELERATION_RANGE
     N = len(gens)
-    if gens.size:
-        peak = np.maximum(gens.max(axis=(1, 2)), -gens.min(axis=(1, 2)))  # NaN propagates
+    if gens.size:  # one reduction without numpy's method wrappers; NaN propagates
+        peak = np.maximum.reduce(abs(gens).reshape(N, -1), axis=1)
     else:
         peak = np.zeros(N)
     inside = (peak <= R) & ((peak >= 1.0 / R) | (peak == 0.0))
     if center.size:
-        inside &= np.maximum(center.max(axis=1), -center.min(axis=1)) <= R
+        inside &= np.maximum.reduce(abs(center), axis=1) <= R
     return ~inside
 
 
@@ -137,7 +137,7 @@ def range_failure(
     ``gens (N, m, n)``, ``center (N, m)``; ``x_vel``, ``x_grav (N, m)`` when known.
     """
     bad = out_of_range(gens, center)
-    if not bad.any():
+    if not np.logical_or.reduce(bad, axis=None):
         return None
     i = int(np.flatnonzero(bad)[0])
     parts = [None if a is None else a[i] for a in (x_vel, x_grav)]

@@ -370,12 +370,17 @@ class Robot:
             M[i] = crba(model, data, q, world)
             J[i] = jac(model, data, fid, lwa).reshape(6, n)[:3][rows]  # (6,) when n = 1
             x[i] = place(model, data, fid).translation[rows]
-        # C + G and G for the whole stack in two calls (RNEA at qdd = 0, and at rest)
+        # C + G and G: RNEA at qdd = 0 and at rest, for the whole stack in two calls (for a
+        # few states, call by call: the same arithmetic, without the batched call's set-up)
         nle, G = np.empty((n, N), order="F"), np.empty((n, N), order="F")
-        if N:
+        if N > 4:
             rest = np.zeros((n, N), order="F")
             pin.rneaInParallel(1, self._pool, Q.T, QD.T, rest, nle)
             pin.rneaInParallel(1, self._pool, Q.T, rest, rest, G)
+        else:
+            for i in range(N):
+                nle[:, i] = pin.rnea(model, data, Q[i], QD[i], zeros)
+                G[:, i] = pin.rnea(model, data, Q[i], zeros, zeros)
         G, C = G.T, nle.T
         with np.errstate(invalid="ignore"):  # inf - inf where G overflows: check_terms names it
             C -= G
