@@ -307,7 +307,7 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--clock", choices=sorted(CLOCKS), default="cpu")
     parser.add_argument(
-        "--multicore", type=int, default=20000, help="states per worker process (0: skip)"
+        "--multicore", type=int, default=8192, help="states per worker process (0: skip)"
     )
     parser.add_argument("--json", default=None, help="also write the results to this file")
     args = parser.parse_args(argv)

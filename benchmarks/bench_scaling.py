@@ -141,15 +141,17 @@ def on_dask(count: int, workers: int, seed: int) -> dict:
             client.close()
             cluster.close()
     busy: dict[str, float] = {}
-    tasks = 0
+    per_worker: dict[str, int] = {}
     for task in stream.data:
         if "run_block" not in task["key"]:
             continue
-        tasks += 1
+        per_worker[task["worker"]] = per_worker.get(task["worker"], 0) + 1
         for part in task["startstops"]:
             if part["action"] == "compute":
                 busy[task["worker"]] = busy.get(task["worker"], 0.0) + part["stop"] - part["start"]
+    tasks = sum(per_worker.values())
     spec = sweep_spec(robot, samples=count, seed=seed, chunk_size=4096, chunks_per_block=8)
+    block = spec.chunk_size * spec.chunks_per_block
     edges = np.linspace(0.0, 1.0, 41)
     one = run_block(robot, spec, 0, edges, 10)
     return {
@@ -159,9 +161,10 @@ def on_dask(count: int, workers: int, seed: int) -> dict:
         "states_per_second": count / wall,
         "tasks": tasks,
         "busy_s_per_worker": busy,
-        "states_per_second_per_busy_worker": {
-            w: 0 if not t else count / len(busy) / t for w, t in busy.items()
-        },  # fmt: skip
+        "tasks_per_worker": per_worker,
+        "states_per_busy_second_per_worker": {
+            w: per_worker[w] * block / t for w, t in busy.items() if t
+        },
         "task_arguments_bytes": len(pickle.dumps((spec, 0, edges, 10))),
         "task_result_bytes": len(pickle.dumps(one)),
         "robot_scattered_once_bytes": len(pickle.dumps(robot)),
