@@ -236,7 +236,9 @@ def bench_robot(name: str, counts: dict[str, int], repeat: int, seed: int, clock
     rate = {"batched": nb / t_b, "single": ns / t_s, "peer": npeer / t_p}
     extra = {}
     if name == "panda":
-        chunk = Q[: min(nb, 4096)], QD[: min(nb, 4096)]
+        from dynmanip.analysis._kernel import KERNEL_STATES  # the stack the kernel runs on
+
+        chunk = Q[: min(nb, KERNEL_STATES)], QD[: min(nb, KERNEL_STATES)]
         extra["floor_us_per_state"] = dynamics_floor(robot, *chunk, repeat, clock)
         extra["profile_us_per_state"] = profile(robot, *chunk, repeat, clock)
     return {
