@@ -144,7 +144,6 @@ class Robot:
         m = len(self.axes)
         self._rows = slice(0, m) if self.axes == tuple(range(m)) else list(self.axes)
         self._zeros = np.zeros(self.n)
-        self._lower = np.tril(np.ones((self.n, self.n), dtype=bool), -1)  # crba fills the upper
         self._lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
     @property
