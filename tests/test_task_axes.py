@@ -80,8 +80,9 @@ def test_six_rows_extend_the_position_task(panda6):
     np.testing.assert_array_equal(t6.jdot_qdot[:3], t3.jdot_qdot)
     np.testing.assert_array_equal(t6.x[:3], t3.x)
     np.testing.assert_array_equal(t6.M, t3.M)
-    np.testing.assert_array_equal(panda6.jacobian(PANDA_Q), t6.J)
-    np.testing.assert_array_equal(panda6.jdot_qdot(PANDA_Q, qd), t6.jdot_qdot)
+    # the single-state methods take other pinocchio routes: equal to round-off
+    np.testing.assert_allclose(panda6.jacobian(PANDA_Q), t6.J, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(panda6.jdot_qdot(PANDA_Q, qd), t6.jdot_qdot, rtol=0, atol=1e-14)
     np.testing.assert_allclose(panda6.position(PANDA_Q), t6.x, rtol=0, atol=1e-15)
 
 
