@@ -81,6 +81,19 @@ class PolicyEncoding:
         z[-1] = np.clip(z[-1], 0.0, self.duration)
         return z
 
+    def theta(self, Z: ArrayLike) -> NDArray[np.float64]:
+        """Policy vectors (:meth:`SwitchingPDPolicy.to_vector` rows) of search vectors.
+
+        ``Z`` is (p, 6 n + 1); returns (p, 6 n + 1), each row ``decode(Z[i]).to_vector()``.
+        """
+        Z = np.array(Z, dtype=float, ndmin=2)
+        out = np.stack([self.clip(z) for z in Z])
+        n, L = self.n, self.tau_limits
+        for block in (1, 2, 4, 5):
+            sl = slice(block * n, (block + 1) * n)
+            out[:, sl] = L * 10.0 ** out[:, sl]
+        return out
+
     def decode(self, z: ArrayLike) -> SwitchingPDPolicy:
         z = self.clip(check_vector("z", z, self.size))
         n, L = self.n, self.tau_limits

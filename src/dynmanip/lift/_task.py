@@ -83,6 +83,8 @@ class LiftTask:
     speed_tol: float = 0.2
     hold_weight: float = 0.1
     peak_weight: float = 1.0
+    approach_weight: float = 0.0
+    time_weight: float = 0.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, PlanarChain):
@@ -154,42 +156,103 @@ class SuccessReport:
     time_upright: float | None
 
 
-def _errors(traj: Trajectory, task: LiftTask) -> tuple[NDArray, NDArray]:
-    return wrap_angle(traj.q - task.q_goal), traj.qd
+def _hold_window(t: NDArray[np.float64], task: LiftTask) -> NDArray[np.bool_]:
+    return t >= t[-1] - task.hold - 1e-9
+
+
+def success_batch(
+    t: NDArray[np.float64], q: NDArray[np.float64], qd: NDArray[np.float64], task: LiftTask
+) -> tuple[NDArray[np.bool_], NDArray[np.float64], NDArray[np.float64]]:
+    """The success criterion of ``p`` trajectories at once (the kernel of :func:`lift_success`).
+
+    Parameters
+    ----------
+    t : (k,) ndarray
+        Sample times in s.
+    q, qd : (p, k, n) ndarray
+        Joint positions and velocities.
+    task : LiftTask
+
+    Returns
+    -------
+    success : (p,) ndarray of bool
+    max_angle_error, max_speed : (p,) ndarray
+        Largest |joint error from upright| (rad) and |joint speed| (rad/s) in the hold window.
+    """
+    window = _hold_window(t, task)
+    e = np.abs(wrap_angle(q[:, window] - task.q_goal)).max(axis=(1, 2))
+    v = np.abs(qd[:, window]).max(axis=(1, 2))
+    with np.errstate(invalid="ignore"):  # a diverged rollout (NaN) is no success
+        ok = (e <= task.angle_tol) & (v <= task.speed_tol)
+    return ok, e, v
+
+
+def upright_index(q: NDArray[np.float64], qd: NDArray[np.float64], task: LiftTask) -> NDArray:
+    """First sample from which every later sample is within the tolerances, shape (p,).
+
+    ``q`` and ``qd`` are (p, k, n); ``k`` where the last sample is not within them.
+    """
+    with np.errstate(invalid="ignore"):
+        within = (np.abs(wrap_angle(q - task.q_goal)).max(axis=2) <= task.angle_tol) & (
+            np.abs(qd).max(axis=2) <= task.speed_tol
+        )
+    k = within.shape[1]
+    last_bad = k - 1 - np.argmax(~within[:, ::-1], axis=1)
+    return np.where(within.all(axis=1), 0, np.where(within[:, -1], last_bad + 1, k))
 
 
 def lift_success(traj: Trajectory, task: LiftTask) -> SuccessReport:
     """Check the success criterion on a trajectory (see the module docstring)."""
-    e, qd = _errors(traj, task)
-    window = traj.t >= traj.t[-1] - task.hold - 1e-9
-    max_e = float(np.abs(e[window]).max())
-    max_v = float(np.abs(qd[window]).max())
-    ok_each = (np.abs(e).max(axis=1) <= task.angle_tol) & (np.abs(qd).max(axis=1) <= task.speed_tol)
-    time_upright = None
-    if ok_each[-1]:
-        bad = np.flatnonzero(~ok_each)
-        first = 0 if bad.size == 0 else int(bad[-1]) + 1
-        time_upright = float(traj.t[first])
-    success = max_e <= task.angle_tol and max_v <= task.speed_tol
-    return SuccessReport(success, max_e, max_v, time_upright)
+    ok, max_e, max_v = success_batch(traj.t, traj.q[None], traj.qd[None], task)
+    first = int(upright_index(traj.q[None], traj.qd[None], task)[0])
+    time_upright = float(traj.t[first]) if first < len(traj.t) else None
+    return SuccessReport(bool(ok[0]), float(max_e[0]), float(max_v[0]), time_upright)
+
+
+def cost_batch(
+    t: NDArray[np.float64],
+    q: NDArray[np.float64],
+    qd: NDArray[np.float64],
+    potential: NDArray[np.float64],
+    task: LiftTask,
+) -> NDArray[np.float64]:
+    """The cost of ``p`` trajectories at once (the kernel of :func:`lift_cost`), shape (p,).
+
+    ``t`` is (k,), ``q`` and ``qd`` are (p, k, n), ``potential`` is (p, k) in J.  A
+    diverged rollout (not finite) costs ``inf``.
+    """
+    robot = task.robot
+    u_up = robot.potential_energy(task.q_goal)
+    u_down = robot.potential_energy(task.q_start)
+    deficit = (u_up - potential) / (u_up - u_down)
+    window = _hold_window(t, task)
+    e = wrap_angle(q[:, window] - task.q_goal)
+    h = np.sum((e / task.angle_tol) ** 2, axis=2)
+    h += np.sum((qd[:, window] / task.speed_tol) ** 2, axis=2)
+    # Later samples weigh more (weight proportional to t): where the arm is at the end
+    # matters more than how it got there, so a back-swing costs little and a partial
+    # lift that stalls costs a lot.
+    w = t / t.sum() if t[-1] > 0 else np.full(len(t), 1.0 / len(t))
+    with np.errstate(invalid="ignore", over="ignore"):
+        cost = deficit @ w + task.peak_weight * deficit.min(axis=1)
+        cost += task.hold_weight * np.log1p(h).mean(axis=1)
+        if task.approach_weight:
+            e_all = wrap_angle(q - task.q_goal)
+            h_all = np.sum((e_all / task.angle_tol) ** 2, axis=2)
+            h_all += np.sum((qd / task.speed_tol) ** 2, axis=2)
+            cost += task.approach_weight * np.log1p(h_all).min(axis=1)
+        if task.time_weight:
+            # The faster lift is the better one: the time from which the arm stays upright
+            # (the episode's end for one that does not get there), as a share of the episode.
+            first = upright_index(q, qd, task)
+            t_up = np.append(t, t[-1])[first]
+            cost += task.time_weight * t_up / t[-1]
+    return np.where(np.isfinite(cost), cost, np.inf)
 
 
 def lift_cost(traj: Trajectory, task: LiftTask) -> float:
     """The shaping cost of a trajectory (see the module docstring); lower is better."""
-    robot = task.robot
-    u_up = robot.potential_energy(task.q_goal)
-    u_down = robot.potential_energy(task.q_start)
-    deficit = (u_up - traj.potential) / (u_up - u_down)
-    e, qd = _errors(traj, task)
-    window = traj.t >= traj.t[-1] - task.hold - 1e-9
-    h = np.sum((e[window] / task.angle_tol) ** 2, axis=1)
-    h += np.sum((qd[window] / task.speed_tol) ** 2, axis=1)
-    # Later samples weigh more (weight proportional to t): where the arm is at the end
-    # matters more than how it got there, so a back-swing costs little and a partial
-    # lift that stalls costs a lot.
-    w = traj.t / traj.t.sum() if traj.t[-1] > 0 else np.full(len(traj.t), 1.0 / len(traj.t))
-    peak = task.peak_weight * float(deficit.min())
-    return float(w @ deficit + peak + task.hold_weight * np.log1p(h).mean())
+    return float(cost_batch(traj.t, traj.q[None], traj.qd[None], traj.potential[None], task)[0])
 
 
 def rollout(policy: SwitchingPDPolicy, task: LiftTask, *, kinematics: bool = True) -> Trajectory:
