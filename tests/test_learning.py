@@ -109,22 +109,24 @@ def test_short_seeded_search_improves_cost(short_task):
     assert again.policy == res.policy  # seeded: bit-for-bit repeatable
 
 
-def test_curriculum_stages_end_at_the_task_payload(short_task):
+def test_continuation_stays_at_a_payload_until_it_is_lifted(short_task):
+    """The 0.6 s episode cannot be met: the search never moves past its first stage."""
     res = policy_search(
         short_task, budget=30, seed=1, popsize=4, curriculum=(0.0, 3.0), progress=False
     )
-    assert res.curriculum == (0.0, 3.0, 6.5)
-    assert res.stage_payloads[0] == 0.0 and res.stage_payloads[-1] == 6.5
-    assert np.all(np.diff(res.stage_payloads) >= 0)
-    # The returned cost is measured at the task's own payload.
+    assert res.curriculum == (0.0,) and res.lifted == ()
+    assert np.all(res.stage_payloads == 0.0)
+    assert len(res.history_rollouts) == len(res.history)
+    assert np.all(np.diff(res.history_rollouts) > 0)
+    # The returned policy and its cost are measured at the task's own payload.
     assert lift_cost(rollout(res.policy, short_task, kinematics=False), short_task) == (
         pytest.approx(res.cost, rel=1e-12)
     )
 
 
 def test_payload_curriculum():
-    assert payload_curriculum(6.5) == (1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
-    assert payload_curriculum(0.5) == ()
+    assert payload_curriculum(6.5) == tuple(np.arange(1, 13) * 0.5)
+    assert payload_curriculum(0.5) == () and payload_curriculum(7.0, step=1.0)[-1] == 6.0
 
 
 def test_random_search_improves_and_workers_do_not_change_result(short_task):
@@ -232,3 +234,52 @@ def test_cli_check_non_finite_literal(tmp_path, capsys):
     path.write_text(text)
     assert main(["lift", "--check", str(path)]) == 2
     assert "t_switch must be finite" in _one_error_line(capsys)
+
+
+def test_short_search_reaches_the_goal_of_an_easier_task():
+    """No payload, a 3 s episode, and a start whose second posture is 0.3 rad off upright (it
+    holds the arm 18 deg away): a 240-rollout search must find a policy that meets the 3 deg
+    criterion.  It fails with the old initial step of 0.3 (1 seed in 3 within 480 rollouts)."""
+    import dataclasses
+
+    task = LiftTask(chiacchio3(payload=0.0), duration=3.0, hold=0.5)
+    assert task.angle_tol == pytest.approx(math.radians(3.0))
+    p0 = initial_policy(task)
+    start = dataclasses.replace(p0, q_ref2=p0.q_ref2 + np.array([0.0, 0.3, -0.3]))
+    assert not lift_success(rollout(start, task, kinematics=False), task).success
+    res = policy_search(
+        task, budget=240, seed=1, popsize=8, curriculum=(), progress=False, polish=0, start=start
+    )
+    assert res.success.success and res.first_success is not None
+    assert res.evaluations < 240  # it stopped at the goal
+
+
+def test_ctrl_c_keeps_the_best_policy_so_far(short_task):
+    """A KeyboardInterrupt mid-search (here from the callback) ends it with the best so far."""
+    calls = []
+
+    def stop(evals, best, gen_best, step):
+        calls.append(best)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+
+    res = policy_search(
+        short_task, budget=400, seed=0, popsize=4, curriculum=(), progress=False, callback=stop
+    )
+    assert res.interrupted and res.evaluations == 9 and len(res.history) == 2
+    assert res.cost == pytest.approx(calls[-1], rel=1e-9)
+
+
+def test_cli_ctrl_c_writes_the_best_policy(tmp_path, monkeypatch, capsys):
+    import dynmanip.lift._search as search
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(search._Continuation, "_stage", interrupted)
+    out = tmp_path / "run"
+    rc = main(["lift", "--seed", "1", "--out", str(out), "--budget", "50", "--workers", "1"])
+    assert rc == 130
+    data = json.loads((out / "policy.json").read_text())
+    assert data["learning"]["interrupted"] is True
+    assert "interrupted" in capsys.readouterr().out

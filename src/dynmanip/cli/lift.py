@@ -30,7 +30,8 @@ def register(sub) -> None:
             "with a point payload from hanging straight down, q = [-pi/2, 0, 0], to straight "
             "up, q = [pi/2, 0, 0], and holds it there.  Writes OUT/policy.json with the policy, "
             "the seed, this command line, the search budget, the cost and whether it meets the "
-            "success criterion, and OUT/learning_curve.csv."
+            "success criterion, and OUT/learning_curve.csv.  Ctrl-C stops the search and still "
+            "writes the best policy found so far (exit status 130)."
         ),
     )
     parser.add_argument(
@@ -109,8 +110,10 @@ def run(args: argparse.Namespace) -> int:
             "budget": args.budget,
             "evaluations": result.evaluations,
             "first_success_at": result.first_success,
+            "interrupted": result.interrupted,
             "restarts": result.restarts,
             "curriculum_kg": list(result.curriculum),
+            "lifted_kg": list(result.lifted),
             "workers": workers,
             "wall_time_s": round(result.wall_time, 1),
             "command": command,
@@ -132,14 +135,24 @@ def run(args: argparse.Namespace) -> int:
                 "generation": list(gens),
                 "payload_kg": result.stage_payloads,
                 "best_cost": result.history,
+                "rollouts": result.history_rollouts,
             },
         )
     verdict = "meets" if report.success else "does NOT meet"
+    stopped = " (interrupted: the best policy so far)" if result.interrupted else ""
     print(
-        f"cost {result.cost:.4f} after {result.evaluations} rollouts in {result.wall_time:.0f} s; "
-        f"{verdict} the success criterion -> {path}"
+        f"cost {result.cost:.4f} after {result.evaluations} rollouts in {result.wall_time:.0f} s"
+        f"{stopped}; {verdict} the success criterion "
+        f"(max error {math.degrees(report.max_angle_error):.2f} deg, max speed "
+        f"{report.max_speed:.3f} rad/s over the last {task.hold:g} s) -> {path}"
     )
-    return 0
+    if not report.success:
+        heaviest = f"{max(result.lifted):g} kg" if result.lifted else "no payload of the curriculum"
+        print(
+            f"no policy found that lifts {args.payload:g} kg within {args.budget} rollouts; "
+            f"the heaviest payload lifted was {heaviest} (try another --seed or a larger --budget)"
+        )
+    return 130 if result.interrupted else 0
 
 
 def _check(path: str, task) -> int:

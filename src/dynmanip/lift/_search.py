@@ -1,4 +1,4 @@
-"""Direct policy search for the lift: CMA-ES or random search through a payload curriculum.
+"""Direct policy search for the lift: CMA-ES or random search through a payload continuation.
 
 ``method="cmaes"`` (default): a compact CMA-ES (:class:`~dynmanip.lift.CMAES`)
 over the normalized parameter vector (:class:`~dynmanip.lift.PolicyEncoding`),
@@ -6,16 +6,22 @@ restarted around the best policy so far with half the initial step when it
 stalls.  ``method="random"``: the random search of Rosenstein & Barto (IJCAI
 2001), batched as a (1 + lambda) search: each generation perturbs the best
 policy so far with isotropic Gaussian noise whose step decays geometrically,
-and keeps the best perturbation if it lowers the cost.  Both are seeded and
-evaluate each generation's rollouts in parallel when ``workers > 1`` (a
-:class:`concurrent.futures.ProcessPoolExecutor`; robots pickle).  The search
-runs through a payload curriculum (:func:`~dynmanip.lift.payload_curriculum`),
-moving to a heavier payload whenever a policy lifts the current one.
+and keeps the best perturbation if it lowers the cost.  Both are seeded; each
+generation's rollouts are simulated at once (:mod:`._batch`), split over
+``workers`` processes.
+
+The search is a continuation in the payload: it lifts 0.5 kg first (the
+starting policy nearly does), then 1 kg, 1.5 kg, ... up to the task's payload,
+each stage starting from the last stage's *successful* policy with a small
+step; a stage that finds no success within its share of the budget is split
+in two (halfway from the last payload lifted).  The step is small because the
+lift is chaotic in its parameters (see ``sigma``).
 """
 
 from __future__ import annotations
 
 import math
+import signal
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -25,17 +31,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import MAX_BUDGET, MAX_WORKERS, check_count
+from ._batch import batch_rollout
 from ._cmaes import CMAES
 from ._control import SwitchingPDPolicy
 from ._encoding import PolicyEncoding
 from ._task import (
     LiftTask,
     SuccessReport,
+    cost_batch,
     initial_policy,
     lift_cost,
     lift_success,
     payload_curriculum,
     rollout,
+    success_batch,
     with_payload,
 )
 
@@ -43,6 +52,9 @@ __all__ = ["BOUND_PENALTY", "METHODS", "SearchResult", "policy_search"]
 
 METHODS = ("cmaes", "random")
 """Search methods accepted by :func:`policy_search`."""
+
+MIN_STEP = 0.2
+"""Smallest payload step (kg) the continuation splits a failed stage into."""
 
 BOUND_PENALTY = 1.0
 """Cost added per squared normalized unit a CMA-ES sample lies outside the parameter box."""
@@ -73,9 +85,16 @@ class SearchResult:
     restarts : int
         CMA-ES restarts (0 for the random search).
     curriculum : tuple of float
-        The payloads of the stages, ending with the task's.
+        The payloads of the stages tried, in order, ending with the task's if reached
+        (halfway stages inserted where a heavier one found no success are included).
     first_success : int or None
         Rollouts spent when a policy first met the criterion at the task's payload.
+    interrupted : bool
+        The search was stopped by Ctrl-C (KeyboardInterrupt); the result is the best so far.
+    history_rollouts : (g,) ndarray
+        Rollouts spent at the end of each generation of ``history``.
+    lifted : tuple of float
+        The payloads (kg) at which a policy met the success criterion, in order.
     """
 
     policy: SwitchingPDPolicy
@@ -90,33 +109,49 @@ class SearchResult:
     restarts: int
     curriculum: tuple
     first_success: int | None
+    interrupted: bool = False
+    history_rollouts: NDArray[np.float64] | None = None
+    lifted: tuple = ()
 
 
-def _evaluate_job(job: tuple[LiftTask, NDArray[np.float64]]) -> tuple[float, bool]:
-    task, z = job
-    traj = rollout(PolicyEncoding.for_task(task).decode(z), task, kinematics=False)
-    return lift_cost(traj, task), lift_success(traj, task).success
+def _evaluate_job(job: tuple[LiftTask, NDArray[np.float64]]) -> tuple[NDArray, NDArray]:
+    """Cost and success of the rows of ``Z`` on ``task``: one batched simulation."""
+    task, Z = job
+    theta = PolicyEncoding.for_task(task).theta(Z)
+    run = batch_rollout(task.robot, theta, task.q_start, duration=task.duration, dt=task.dt)
+    costs = cost_batch(run.t, run.q, run.qd, run.potential, task)
+    ok = success_batch(run.t, run.q, run.qd, task)[0] & run.finite
+    return costs, ok
+
+
+def _ignore_sigint() -> None:
+    """Worker processes leave Ctrl-C to the search, which keeps its best policy and stops."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class _Rollouts:
-    """Cost and success of candidate vectors on a task, in this process or a process pool."""
+    """Cost and success of candidate vectors on a task: the population simulated at once,
+    split into one batch per worker process."""
 
     def __init__(self, workers: int) -> None:
-        self.pool = ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
+        self.workers = workers
+        self.pool = (
+            ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+            if workers > 1
+            else None
+        )
 
     def __call__(self, zs, task: LiftTask) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        jobs = [(task, z) for z in zs]
-        out = (
-            [_evaluate_job(j) for j in jobs]
-            if self.pool is None
-            else self.pool.map(_evaluate_job, jobs)
-        )
-        out = list(out)
-        return np.array([c for c, _ in out]), np.array([ok for _, ok in out])
+        Z = np.array(zs, dtype=float, ndmin=2)
+        if self.pool is None or len(Z) < 2:
+            return _evaluate_job((task, Z))
+        chunks = np.array_split(Z, min(self.workers, len(Z)))
+        out = list(self.pool.map(_evaluate_job, [(task, c) for c in chunks]))
+        return np.concatenate([c for c, _ in out]), np.concatenate([ok for _, ok in out])
 
     def close(self) -> None:
         if self.pool is not None:
-            self.pool.shutdown()
+            self.pool.shutdown(cancel_futures=True)
 
 
 class _RandomSteps:
@@ -207,7 +242,7 @@ def policy_search(
     method: str = "cmaes",
     workers: int = 1,
     start: SwitchingPDPolicy | None = None,
-    sigma: float = 0.3,
+    sigma: float = 0.05,
     popsize: int | None = None,
     curriculum: tuple[float, ...] | None = None,
     progress: bool = True,
@@ -217,11 +252,14 @@ def policy_search(
 ) -> SearchResult:
     """Search the switching-PD policy space for a low-cost lift.
 
-    The search runs through a payload curriculum: it first learns to lift
-    the lightest payload of ``curriculum``, moves on to the next one as soon
-    as a rollout meets the success criterion there (or the stage has spent
-    its share of the budget), and so on up to the task's own payload, each
-    stage starting from the previous stage's best policy.
+    The search runs through a payload continuation: it first learns to lift
+    the lightest payload of ``curriculum``, moves on to the next one only once
+    a rollout meets the success criterion there, and so on up to the task's
+    own payload, each stage starting from the previous stage's successful
+    policy.  A stage that spends an eighth of the budget without a success is
+    replaced by one halfway between the last payload lifted and it (down to
+    steps of ``MIN_STEP`` kg).  Ctrl-C (KeyboardInterrupt) stops the search and
+    returns the best policy so far, with ``interrupted=True``.
 
     Parameters
     ----------
@@ -239,9 +277,12 @@ def policy_search(
         this process.
     start : SwitchingPDPolicy, optional
         Starting policy; :func:`initial_policy` by default.
-    sigma : float, default 0.3
+    sigma : float, default 0.05
         Initial step size in normalized units (rad for the postures,
-        decades for the gains, s for the switch time).
+        decades for the gains, s for the switch time).  Small, because the lift
+        is chaotic in its parameters: around a successful policy, 56% of the
+        perturbations of size 0.01 still succeed, 5% of size 0.03 and none of
+        size 0.1, so larger steps sample the cost at random.
     popsize : int, optional
         Rollouts per generation; ``4 + floor(3 ln d)`` by default (d = 6 n + 1).
     curriculum : tuple of float, optional
@@ -276,94 +317,160 @@ def policy_search(
     stages = payload_curriculum(target) if curriculum is None else tuple(map(float, curriculum))
     if any(not (math.isfinite(p) and 0 <= p) for p in stages):
         raise ValueError(f"curriculum payloads must be non-negative, got {list(stages)}")
-    stages = (*stages, target)
-    stage_tasks = [with_payload(task, p) for p in stages[:-1]] + [task]
-    # Every stage but the last may spend at most this many rollouts.
-    stage_budget = max(1, budget // (2 * len(stages))) if len(stages) > 1 else budget
     rng = np.random.default_rng(seed)
-    z0 = PolicyEncoding.for_task(stage_tasks[0]).encode(
-        start if start is not None else initial_policy(task)
+    z0 = enc.clip(
+        PolicyEncoding.for_task(with_payload(task, stages[0] if stages else target)).encode(
+            start if start is not None else initial_policy(task)
+        )
     )
     t_start = time.perf_counter()
-    evaluate = _Rollouts(workers)
-    history: list[float] = []
-    payloads: list[float] = []
-    first_success = None
     bar = tqdm(total=budget, desc=f"lift search ({method})", unit="rollout", disable=not progress)
+    run = _Continuation(task, stages, budget, lam, sigma, patience, polish, method, rng, workers)
     try:
-        k, cur = 0, stage_tasks[0]
-        cur_enc = PolicyEncoding.for_task(cur)
-        best_z = z0
-        costs0, ok0 = evaluate([z0], cur)
-        best_cost, best_ok = float(costs0[0]), bool(ok0[0])
-        evals = stage_start = 1
-        bar.update(1)
-        if method == "cmaes":
-            stepper = _RestartingCMAES(z0, sigma, lam, rng, patience)
-            stepper.run_best = best_cost
-        else:
-            stepper = _RandomSteps(sigma, lam, budget, rng)
-        since_best = 0
-        while evals < budget:
-            final = k == len(stages) - 1
-            if final and best_ok and since_best >= polish:
-                break
-            if not final and (best_ok or evals - stage_start >= stage_budget):
-                # Next payload: start from this stage's best.
-                k += 1
-                cur = stage_tasks[k]
-                cur_enc = PolicyEncoding.for_task(cur)
-                best_z = cur_enc.clip(best_z)
-                c, ok = evaluate([best_z], cur)
-                best_cost, best_ok = float(c[0]), bool(ok[0])
-                evals += 1
-                bar.update(1)
-                stage_start = evals
-                if method == "cmaes":
-                    stepper.restart(best_z, run_best=best_cost)
-                since_best = 0
-                if k == len(stages) - 1 and best_ok and first_success is None:
-                    first_success = evals
-                continue
-            raw = stepper.ask(best_z)
-            zs = [cur_enc.clip(z) for z in raw]
-            costs, oks = evaluate(zs, cur)
-            evals += len(zs)
-            bar.update(len(zs))
-            i = int(np.argmin(costs))
-            since_best += 1
-            if costs[i] < best_cost:
-                best_cost, best_z, best_ok = float(costs[i]), zs[i], bool(oks[i])
-                since_best = 0
-            if not best_ok and oks.any():
-                # A successful rollout that is not the cheapest: keep the cheapest success.
-                j = int(np.flatnonzero(oks)[np.argmin(costs[oks])])
-                best_cost, best_z, best_ok = float(costs[j]), zs[j], True
-                since_best = 0
-            if final and best_ok and first_success is None:
-                first_success = evals
-            stepper.tell(raw, zs, costs, best_z)
-            history.append(best_cost)
-            payloads.append(stages[k])
-            bar.set_postfix(kg=f"{stages[k]:g}", cost=f"{best_cost:.4f}")
-            if callback is not None:
-                callback(evals, best_cost, float(costs.min()), stepper.sigma)
+        run.search(z0, bar, callback)
+    except KeyboardInterrupt:
+        run.interrupted = True
     finally:
         bar.close()
-        evaluate.close()
-    policy = enc.decode(best_z)
+        run.evaluate.close()
+    policy = enc.decode(run.final_z)
     traj = rollout(policy, task, kinematics=False)
     return SearchResult(
         policy=policy,
         cost=lift_cost(traj, task),
         success=lift_success(traj, task),
-        history=np.array(history),
-        stage_payloads=np.array(payloads),
-        evaluations=evals,
+        history=np.array(run.history),
+        stage_payloads=np.array(run.payloads),
+        evaluations=run.evals,
         method=method,
         seed=int(seed),
         wall_time=time.perf_counter() - t_start,
-        restarts=stepper.restarts,
-        curriculum=stages,
-        first_success=first_success,
+        restarts=run.restarts,
+        curriculum=tuple(run.tried),
+        first_success=run.first_success,
+        interrupted=run.interrupted,
+        history_rollouts=np.array(run.at_evals, dtype=float),
+        lifted=tuple(run.solved),
     )
+
+
+class _Continuation:
+    """The payload continuation of :func:`policy_search`.
+
+    A stage is a payload.  The search moves on to a heavier payload only once
+    a policy meets the success criterion at the current one (the planned
+    stages, then the task's payload); a stage that spends its share of the
+    budget without a success is replaced by one halfway between the last
+    solved payload and it, started again from the last solved policy.  So
+    every stage starts from a policy that lifts a payload close to its own.
+    """
+
+    def __init__(self, task, stages, budget, lam, sigma, patience, polish, method, rng, workers):
+        self.task, self.target = task, task.robot.payload
+        self.planned = [p for p in stages if p < self.target] + [self.target]
+        self.budget, self.lam, self.sigma0 = budget, lam, sigma
+        self.patience, self.polish, self.method, self.rng = patience, polish, method, rng
+        # A stage that finds no success within an eighth of the budget is split in two.
+        self.stage_budget = max(4 * lam, budget // 8)
+        self.evaluate = _Rollouts(workers)
+        self.evals = 0
+        self.history: list[float] = []
+        self.payloads: list[float] = []
+        self.at_evals: list[int] = []
+        self.solved: list[float] = []
+        self.tried: list[float] = []
+        self.first_success: int | None = None
+        self.interrupted = False
+        self.restarts = 0
+        self.final_z = None
+        self.final_cost, self.final_ok = math.inf, False
+
+    def _eval(self, zs, task, bar):
+        costs, oks = self.evaluate(zs, task)
+        self.evals += len(zs)
+        bar.update(len(zs))
+        return costs, oks
+
+    def search(self, z0, bar, callback) -> None:
+        solved_z, solved_p = z0, None
+        self.final_z = z0
+        queue = list(self.planned)
+        while queue and self.evals < self.budget:
+            payload = queue[0]
+            final = payload == self.target
+            task = self.task if final else with_payload(self.task, payload)
+            if not self.tried or self.tried[-1] != payload:
+                self.tried.append(payload)
+            z, cost, ok = self._stage(task, solved_z, final, bar, callback)
+            if final:
+                self._offer(z, cost, ok)
+            if ok:
+                queue.pop(0)
+                solved_z, solved_p = z, payload
+                if not final and self.final_cost == math.inf:
+                    self.final_z = z  # until the task's payload is tried: the heaviest lift
+                self.solved.append(payload)
+                if not bar.disable:
+                    bar.write(f"lifted {payload:g} kg after {self.evals} rollouts")
+                if final:
+                    return
+            elif self.evals < self.budget:
+                lighter = 0.0 if solved_p is None else solved_p
+                if payload - lighter >= MIN_STEP:
+                    # No success: try a payload halfway from the last one solved.
+                    queue.insert(0, 0.5 * (lighter + payload))
+                else:  # no finer step: go on from the best attempt at this payload
+                    solved_z = z
+
+    def _offer(self, z, cost: float, ok: bool) -> None:
+        """Keep ``z`` as the result if it beats the best at the task's payload so far (a
+        success beats a failure; then the lower cost wins)."""
+        if (ok and not self.final_ok) or (ok == self.final_ok and cost <= self.final_cost):
+            self.final_z, self.final_cost, self.final_ok = z, cost, ok
+
+    def _stage(self, task, z_start, final, bar, callback):
+        """Search one payload from ``z_start``; returns the best (z, cost, success)."""
+        enc = PolicyEncoding.for_task(task)
+        best_z = enc.clip(z_start)
+        c, ok = self._eval([best_z], task, bar)
+        best_cost, best_ok = float(c[0]), bool(ok[0])
+        if final:
+            self._offer(best_z, best_cost, best_ok)
+        if final and best_ok and self.first_success is None:
+            self.first_success = self.evals
+        if best_ok and not final:
+            return best_z, best_cost, best_ok
+        spent = 0
+        if self.method == "cmaes":
+            stepper = _RestartingCMAES(best_z, self.sigma0, self.lam, self.rng, self.patience)
+            stepper.run_best = best_cost
+        else:
+            stepper = _RandomSteps(self.sigma0, self.lam, self.budget, self.rng)
+        since_best = 0
+        while self.evals < self.budget and spent < (self.budget if final else self.stage_budget):
+            if best_ok and (not final or since_best >= self.polish):
+                break
+            raw = stepper.ask(best_z)
+            zs = [enc.clip(z) for z in raw]
+            costs, oks = self._eval(zs, task, bar)
+            spent += len(zs)
+            since_best += 1
+            # A success replaces a failure; among the same kind, the cheaper one wins.
+            key = np.where(oks, costs, costs + 1e6)
+            i = int(np.argmin(key))
+            if (oks[i] and not best_ok) or (oks[i] == best_ok and costs[i] < best_cost):
+                best_cost, best_z, best_ok = float(costs[i]), zs[i], bool(oks[i])
+                since_best = 0
+                if final:
+                    self._offer(best_z, best_cost, best_ok)
+                if final and best_ok and self.first_success is None:
+                    self.first_success = self.evals
+            stepper.tell(raw, zs, costs, best_z)
+            self.history.append(best_cost)
+            self.payloads.append(task.robot.payload)
+            self.at_evals.append(self.evals)
+            bar.set_postfix(kg=f"{task.robot.payload:g}", cost=f"{best_cost:.4f}", ok=best_ok)
+            if callback is not None:
+                callback(self.evals, best_cost, float(costs.min()), stepper.sigma)
+        self.restarts += stepper.restarts
+        return best_z, best_cost, best_ok

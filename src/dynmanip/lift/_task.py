@@ -8,7 +8,7 @@ actuator limits.
 
 Success criterion (:func:`lift_success`)
     During the last ``hold`` seconds of the episode (1 s of a 5 s episode by
-    default) every joint stays within ``angle_tol`` (5 degrees) of upright,
+    default) every joint stays within ``angle_tol`` (3 degrees) of upright,
     angles compared modulo 2 pi, and every joint speed stays below
     ``speed_tol`` (0.2 rad/s).
 
@@ -73,13 +73,20 @@ class LiftTask:
         Weight of the hold-window term of the cost.
     peak_weight : float
         Weight of the smallest potential deficit reached (rewards near-miss swings).
+    approach_weight : float
+        Weight of ``min_t log(1 + h(t))`` over the whole episode (rewards passing close to
+        the upright state, slowly); 0 by default.
+    time_weight : float
+        Weight of the time from which the arm stays upright, as a share of the episode
+        (the whole episode for a lift that does not get there): favours a faster lift; 0
+        by default.
     """
 
     robot: object
     duration: float = 5.0
     dt: float = DEFAULT_DT
     hold: float = 1.0
-    angle_tol: float = math.radians(5.0)
+    angle_tol: float = math.radians(3.0)
     speed_tol: float = 0.2
     hold_weight: float = 0.1
     peak_weight: float = 1.0
@@ -130,6 +137,12 @@ class LiftTask:
                 f"{self.peak_weight:g} * min_t d + "
                 f"{self.hold_weight:g} * mean_hold log(1 + |e/angle_tol|^2 + |qd/speed_tol|^2), "
                 "d = (U_up - U)/(U_up - U_down)"
+                + (
+                    f" + {self.approach_weight:g} * min_t log(1 + h(t))"
+                    if self.approach_weight
+                    else ""
+                )
+                + (f" + {self.time_weight:g} * t_upright/duration" if self.time_weight else "")
             ),
         }
 
@@ -324,12 +337,12 @@ def with_payload(task: LiftTask, payload: float) -> LiftTask:
     return replace(task, robot=task.robot.with_payload(payload))
 
 
-def payload_curriculum(payload: float, step: float = 1.0) -> tuple[float, ...]:
-    """Intermediate payloads for :func:`policy_search`: 1, 2, ... kg below ``payload``.
+def payload_curriculum(payload: float, step: float = 0.5) -> tuple[float, ...]:
+    """Intermediate payloads for :func:`policy_search`: 0.5, 1, 1.5, ... kg below ``payload``.
 
-    The unloaded arm can lift itself almost statically, and the starting
-    policy does so for payloads up to about 1 kg; each stage makes the swing
-    a little harder, and the search starts each from the last stage's best.
+    The starting policy (:func:`initial_policy`) lifts the arm with payloads up
+    to about 0.5 kg; each stage makes the swing a little harder, and the search
+    starts each from the last stage's successful policy.
     """
     if payload <= step:
         return ()

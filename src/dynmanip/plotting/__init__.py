@@ -11,13 +11,20 @@ saves a file: :func:`dynmanip.report.save_figure` saves a figure beside its data
   :func:`plot_velocity_manipulability`, :func:`plot_robust_radius`;
 * the paper's figures: :func:`figure1` ... :func:`figure6`, with the panels
   :func:`plot_posture_panel` and :func:`plot_capability_sweep` and the
-  animation :func:`animate_lift`;
+  animation :func:`animate_lift`, and the lift search's :func:`plot_learning_curves`;
 * the command-line tools' figures: :func:`capability_vs_time_figure`,
   :func:`polytope_figure`, :func:`radius_histogram_figure`,
   :func:`velocity_figure`.
 """
 
-from ._lift import animate_lift, figure5, frame_scale, lift_frame_scales, lift_scale
+from ._lift import (
+    animate_lift,
+    figure5,
+    frame_scale,
+    lift_frame_scales,
+    lift_scale,
+    plot_learning_curves,
+)
 from ._paper import (
     figure1,
     figure2,
@@ -71,6 +78,7 @@ __all__ = [
     "plot_bias_set_panel",
     "plot_capability_sweep",
     "plot_ellipsoid",
+    "plot_learning_curves",
     "plot_point",
     "plot_polytope",
     "plot_posture_panel",

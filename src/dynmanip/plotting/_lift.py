@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,7 @@ __all__ = [
     "lift_frame_scales",
     "lift_scale",
     "nice_length",
+    "plot_learning_curves",
 ]
 
 FRAME_MARGIN = 0.1
@@ -315,3 +317,47 @@ def animate_lift(tr, an, arm, path, *, reach: float, frames: int = 80, fps: int 
     anim.save(str(path), writer=PillowWriter(fps=fps))
     plt.close(fig)
     return Path(path)
+
+
+def plot_learning_curves(curves, *, label: str = "seeds", ax=None):
+    """Median and range of the best cost against rollouts over several search runs.
+
+    Parameters
+    ----------
+    curves : sequence of (rollouts, best_cost) pairs of (g_i,) arrays
+        One pair per run (``SearchResult.history_rollouts`` and ``.history``); each
+        run's best cost is carried forward after its last generation.
+    label : str, default "seeds"
+        What the runs are, for the legend.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib Axes
+        The median as a line, the range (min to max) as a shaded band, each run thin.
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6.4, 3.6))
+    curves = [(np.asarray(r, float), np.asarray(c, float)) for r, c in curves if len(r)]
+    if not curves:
+        raise ValueError("curves must hold at least one run with a generation")
+    grid = np.linspace(0.0, max(r[-1] for r, _ in curves), 200)
+    ys = []
+    for r, c in curves:
+        idx = np.searchsorted(r, grid, side="right") - 1
+        y = np.where(idx >= 0, c[np.clip(idx, 0, None)], np.nan)
+        ys.append(y)
+        ax.plot(r, c, color="0.7", lw=0.6, drawstyle="steps-post")
+    Y = np.array(ys)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns before the first gen
+        lo, med, hi = np.nanmin(Y, 0), np.nanmedian(Y, 0), np.nanmax(Y, 0)
+    ax.fill_between(grid, lo, hi, color="C0", alpha=0.25, label=f"range over {len(curves)} {label}")
+    ax.plot(grid, med, color="C0", lw=2, label="median")
+    ax.set_xlabel("rollouts")
+    ax.set_ylabel("best cost so far")
+    ax.set_yscale("log")
+    ax.legend(loc="upper right")
+    return ax

@@ -1,0 +1,156 @@
+"""Case study C's policy search, seed by seed: success, final error, rollouts and wall time.
+
+Runs ``dynmanip lift`` (the command a user runs, in a subprocess) once per seed
+and prints one row per seed: whether the policy meets the success criterion,
+the largest angle error and joint speed over the last second, the rollouts
+spent (and when the criterion was first met), the wall time and the time per
+rollout, then the machine (CPU, cores, load average before and after) so that
+numbers from a shared machine can be told apart.
+
+Run (from the repository root)::
+
+    PYTHONPATH=src python benchmarks/bench_lift.py --seeds 1-10
+
+``--jobs J`` runs J seeds at once (each with ``--workers W`` processes); the
+default, one seed at a time on all cores, is how the wall times in
+docs/case-c.md are measured.  Not part of the test suite.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+
+def _seeds(text: str) -> list[int]:
+    out: list[int] = []
+    for part in text.split(","):
+        lo, _, hi = part.partition("-")
+        out += list(range(int(lo), int(hi or lo) + 1))
+    return out
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def _load() -> str:
+    try:
+        return " ".join(f"{x:.1f}" for x in os.getloadavg())
+    except OSError:
+        return "n/a"
+
+
+def _run(seed: int, args, tmp: Path) -> dict:
+    out = tmp / f"seed{seed}"
+    cmd = [
+        sys.executable, "-m", "dynmanip", "lift", "--payload", f"{args.payload:g}",
+        "--seed", str(seed), "--out", str(out), "--workers", str(args.workers), "--quiet",
+    ]  # fmt: skip
+    if args.budget is not None:
+        cmd += ["--budget", str(args.budget)]
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        return {"seed": seed, "error": proc.stderr.strip().splitlines()[-1:], "wall_s": wall}
+    data = json.loads((out / "policy.json").read_text())
+    learn = data["learning"]
+    with (out / "learning_curve.csv").open() as fh:
+        curve = list(csv.DictReader(fh))
+    return {
+        "curve": ([float(r["rollouts"]) for r in curve], [float(r["best_cost"]) for r in curve]),
+        "seed": seed,
+        "success": data["success"],
+        "error_deg": data["hold_max_angle_error_deg"],
+        "speed": data["hold_max_speed_rad_s"],
+        "rollouts": learn["evaluations"],
+        "first_success": learn["first_success_at"],
+        "search_s": learn["wall_time_s"],
+        "wall_s": wall,
+        "upright_s": data["time_upright_s"],
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", default="1-10", help="seeds, e.g. 1-10 or 1,4,7 (1-10)")
+    parser.add_argument("--payload", type=float, default=6.5, help="payload in kg (6.5)")
+    parser.add_argument("--budget", type=int, default=None, help="rollouts (the CLI's default)")
+    parser.add_argument("--jobs", type=int, default=1, help="seeds run at once (1)")
+    parser.add_argument(
+        "--workers", type=int, default=os.cpu_count() or 1, help="processes per seed (all cores)"
+    )
+    parser.add_argument("--json", default=None, help="also write the rows to this file")
+    parser.add_argument(
+        "--figure", default=None, help="also draw the learning curves over the seeds (PNG)"
+    )
+    args = parser.parse_args(argv)
+    seeds = _seeds(args.seeds)
+    load_before = _load()
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.jobs) as pool:
+        rows = list(pool.map(lambda s: _run(s, args, Path(tmp)), seeds))
+    total = time.perf_counter() - t0
+    print(f"dynmanip lift --payload {args.payload:g}, budget {args.budget or 'default'}, "
+          f"{args.workers} worker(s) per seed, {args.jobs} seed(s) at a time")  # fmt: skip
+    print("| seed | success | max error (deg) | max speed (rad/s) | rollouts | first success "
+          "| wall (s) | ms/rollout | upright from (s) |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        if "error" in r:
+            msg = " ".join(r["error"])
+            print(f"| {r['seed']} | error: {msg} | | | | | {r['wall_s']:.0f} | | |")
+            continue
+        per = 1000 * r["search_s"] / r["rollouts"]
+        up = "-" if r["upright_s"] is None else f"{r['upright_s']:.2f}"
+        print(
+            f"| {r['seed']} | {'yes' if r['success'] else 'NO'} | {r['error_deg']:.2f} | "
+            f"{r['speed']:.3f} | {r['rollouts']} | {r['first_success'] or '-'} | "
+            f"{r['wall_s']:.0f} | {per:.1f} | {up} |"
+        )
+    ok = [r for r in rows if r.get("success")]
+    walls = sorted(r["wall_s"] for r in rows)
+    print(
+        f"{len(ok)}/{len(rows)} seeds succeed; wall time median {walls[len(walls) // 2]:.0f} s, "
+        f"max {walls[-1]:.0f} s; total {total:.0f} s"
+    )
+    print(
+        f"machine: {_cpu()}, {os.cpu_count()} logical cores, {platform.system()} "
+        f"{platform.release()}, Python {platform.python_version()}; load average before "
+        f"{load_before}, after {_load()}"
+    )
+    if args.figure:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from dynmanip.plotting import plot_learning_curves
+
+        ax = plot_learning_curves([r["curve"] for r in rows if "curve" in r])
+        ax.set_title(f"lift search, {args.payload:g} kg, seeds {args.seeds}")
+        ax.figure.tight_layout()
+        ax.figure.savefig(args.figure, dpi=120)
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=2))
+    return 0 if len(ok) == len(rows) and not math.isnan(total) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
