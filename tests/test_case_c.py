@@ -42,6 +42,8 @@ def study():
 
 
 def test_shipped_policy_meets_the_success_criterion(study):
+    assert study.task.angle_tol == pytest.approx(math.radians(3.0))  # the paper-strict 3 deg
+    assert study.task.speed_tol == pytest.approx(0.2) and study.task.hold == 1.0
     rep = lift_success(study.trajectory, study.task)
     assert rep.success
     assert rep.max_angle_error <= study.task.angle_tol
