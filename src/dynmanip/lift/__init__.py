@@ -5,8 +5,10 @@
 * :class:`LiftTask`, :func:`lift_success`, :func:`lift_cost`, :func:`rollout` --
   raise a planar arm with a payload from hanging to upright and hold it;
 * :func:`policy_search` -- direct policy search (CMA-ES or the random search
-  of [12]) through a payload curriculum, over the normalized parameters of
-  :class:`PolicyEncoding`; :class:`CMAES` is the optimizer.
+  of [12]) through a payload continuation, over the normalized parameters of
+  :class:`PolicyEncoding`; :class:`CMAES` is the optimizer.  Each generation's
+  rollouts are simulated at once on the closed-form dynamics of the planar
+  chain (``_batch``), checked against :func:`rollout`.
 
 The simulation itself is :func:`dynmanip.simulation.simulate` (any robot, any
 policy); the reproduction of the paper's Figures 5 and 6 is
