@@ -77,6 +77,8 @@ def _run(seed: int, args, tmp: Path) -> dict:
         curve = list(csv.DictReader(fh))
     return {
         "curve": ([float(r["rollouts"]) for r in curve], [float(r["best_cost"]) for r in curve]),
+        "stage": ([float(r["rollouts"]) for r in curve], [float(r["payload_kg"]) for r in curve]),
+        "lifted": max(learn.get("lifted_kg") or [0.0]),
         "seed": seed,
         "success": data["success"],
         "error_deg": data["hold_max_angle_error_deg"],
@@ -112,8 +114,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"dynmanip lift --payload {args.payload:g}, budget {args.budget or 'default'}, "
           f"{args.workers} worker(s) per seed, {args.jobs} seed(s) at a time")  # fmt: skip
     print("| seed | success | max error (deg) | max speed (rad/s) | rollouts | first success "
-          "| wall (s) | ms/rollout | upright from (s) |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|---|")
+          "| wall (s) | ms/rollout | upright from (s) | heaviest lifted (kg) |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         if "error" in r:
             msg = " ".join(r["error"])
@@ -124,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"| {r['seed']} | {'yes' if r['success'] else 'NO'} | {r['error_deg']:.2f} | "
             f"{r['speed']:.3f} | {r['rollouts']} | {r['first_success'] or '-'} | "
-            f"{r['wall_s']:.0f} | {per:.1f} | {up} |"
+            f"{r['wall_s']:.0f} | {per:.1f} | {up} | {r['lifted']:g} |"
         )
     ok = [r for r in rows if r.get("success")]
     walls = sorted(r["wall_s"] for r in rows)
@@ -141,12 +143,20 @@ def main(argv: list[str] | None = None) -> int:
         import matplotlib
 
         matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
         from dynmanip.plotting import plot_learning_curves
 
-        ax = plot_learning_curves([r["curve"] for r in rows if "curve" in r])
-        ax.set_title(f"lift search, {args.payload:g} kg, seeds {args.seeds}")
-        ax.figure.tight_layout()
-        ax.figure.savefig(args.figure, dpi=120)
+        fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
+        plot_learning_curves([r["curve"] for r in rows if "curve" in r], ax=a)
+        a.set_title("(a) best cost at the payload being learned")
+        plot_learning_curves(
+            [r["stage"] for r in rows if "stage" in r], ylabel="payload (kg)", log=False, ax=b
+        )
+        b.set_title(f"(b) payload being learned (target {args.payload:g} kg)")
+        fig.suptitle(f"lift search, seeds {args.seeds}, budget {args.budget or 'default'}")
+        fig.tight_layout()
+        fig.savefig(args.figure, dpi=120)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=2))
     return 0 if len(ok) == len(rows) and not math.isnan(total) else 1

@@ -319,7 +319,9 @@ def animate_lift(tr, an, arm, path, *, reach: float, frames: int = 80, fps: int 
     return Path(path)
 
 
-def plot_learning_curves(curves, *, label: str = "seeds", ax=None):
+def plot_learning_curves(
+    curves, *, label: str = "seeds", ylabel: str = "best cost so far", log: bool = True, ax=None
+):
     """Median and range of the best cost against rollouts over several search runs.
 
     Parameters
@@ -329,6 +331,9 @@ def plot_learning_curves(curves, *, label: str = "seeds", ax=None):
         run's best cost is carried forward after its last generation.
     label : str, default "seeds"
         What the runs are, for the legend.
+    ylabel : str, default "best cost so far"
+    log : bool, default True
+        Logarithmic y axis.
     ax : matplotlib Axes, optional
 
     Returns
@@ -357,7 +362,8 @@ def plot_learning_curves(curves, *, label: str = "seeds", ax=None):
     ax.fill_between(grid, lo, hi, color="C0", alpha=0.25, label=f"range over {len(curves)} {label}")
     ax.plot(grid, med, color="C0", lw=2, label="median")
     ax.set_xlabel("rollouts")
-    ax.set_ylabel("best cost so far")
-    ax.set_yscale("log")
-    ax.legend(loc="upper right")
+    ax.set_ylabel(ylabel)
+    if log:
+        ax.set_yscale("log")
+    ax.legend(loc="best")
     return ax
