@@ -447,8 +447,13 @@ class _Continuation:
         else:
             stepper = _RandomSteps(self.sigma0, self.lam, self.budget, self.rng)
         since_best = 0
-        while self.evals < self.budget and spent < (self.budget if final else self.stage_budget):
+        # The task's own payload is split too when it follows other stages; once it is
+        # lifted, the rest of the budget polishes the lift.
+        split = not final or len(self.planned) > 1
+        while self.evals < self.budget:
             if best_ok and (not final or since_best >= self.polish):
+                break
+            if split and not best_ok and spent >= self.stage_budget:
                 break
             raw = stepper.ask(best_z)
             zs = [enc.clip(z) for z in raw]
