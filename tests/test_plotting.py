@@ -144,3 +144,23 @@ def test_velocity_figure_with_joint_speed_limits_does_not_say_rad_per_s():
     assert not [t for t in texts if "rad/s" in t], texts
     assert any("scaled units" in t for t in texts)
     plt.close(fig)
+
+
+def test_plot_learning_curves_draws_median_and_range():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from dynmanip.plotting import plot_learning_curves
+
+    runs = [([10, 20, 30], [3.0, 2.0, 1.0]), ([10, 20], [5.0, 4.0]), ([15, 30], [1.0, 0.5])]
+    ax = plot_learning_curves(runs, log=False)
+    median = next(line for line in ax.lines if line.get_label() == "median")
+    x, y = median.get_data()
+    assert x[-1] == 30
+    # At 30 rollouts: 1.0, 4.0 (carried forward) and 0.5 -> median 1.0.
+    assert y[-1] == 1.0
+    band = ax.collections[0].get_paths()[0].vertices
+    assert band[:, 1].max() == 5.0 and band[:, 1].min() == 0.5
+    assert ax.get_xlabel() == "rollouts" and ax.get_yscale() == "linear"
+    with pytest.raises(ValueError, match="at least one run"):
+        plot_learning_curves([])
