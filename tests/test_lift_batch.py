@@ -50,6 +50,24 @@ def test_batch_matches_pinocchio_rollouts(task):
         assert e[0] == pytest.approx(rep.max_angle_error, abs=1e-7)
 
 
+def test_batch_follows_the_motor_lines_and_friction_like_simulate():
+    """With an actuator model (issue 11) the batched search sees the same arm as
+    ``simulate``: the torque box at each step's speed, friction at every RK4 stage."""
+    arm = chiacchio3(payload=6.5).with_actuators(no_load_speed=3.0, viscous=0.4, coulomb=0.3)
+    task = LiftTask(arm, duration=1.0, hold=0.3)
+    enc, Z = _policies(task, 3, seed=4)
+    run = batch_rollout(arm, enc.theta(Z), task.q_start, duration=task.duration, dt=task.dt)
+    ideal = batch_rollout(
+        task.robot.with_actuators(no_load_speed=np.inf, viscous=0.0, coulomb=0.0),
+        enc.theta(Z), task.q_start, duration=task.duration, dt=task.dt,
+    )  # fmt: skip
+    assert np.abs(run.q - ideal.q).max() > 1e-3  # the actuators change the motion
+    for i, z in enumerate(Z):
+        ref = rollout(enc.decode(z), task, kinematics=False)
+        np.testing.assert_allclose(run.q[i], ref.q, atol=1e-8)
+        np.testing.assert_allclose(run.qd[i], ref.qd, atol=1e-7)
+
+
 def test_batch_does_not_depend_on_how_the_population_is_split(task):
     enc, Z = _policies(task, 7, seed=1)
     whole = batch_rollout(task.robot, enc.theta(Z), task.q_start, duration=0.5, dt=task.dt)

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..robot import PlanarChain, torque_limits
+from ..robot import PlanarChain, actuators_of, torque_limits
 
 __all__ = ["BatchRollout", "batch_rollout", "chain_coefficients"]
 
@@ -107,6 +107,8 @@ def batch_rollout(
     blocks = [theta[:, i * n : (i + 1) * n] for i in range(6)]
     t_switch = theta[:, -1]
     lo, hi = torque_limits(robot)
+    act = actuators_of(robot)  # motor lines and friction as in simulate()
+    lined, rubbing = act.has_motor_lines, act.has_friction
     a, b = chain_coefficients(robot)
     gb = robot.gravity * b
     steps = int(round(duration / dt))
@@ -118,7 +120,19 @@ def batch_rollout(
     phi_log = np.empty((k, p, n))
     w_log = np.empty((k, p, n))
 
-    def accel(phi, w, rhs_tau):
+    def on_links(tau):  # joint torques -> torques on the absolute angles
+        rhs = tau.copy()
+        rhs[:, :-1] -= tau[:, 1:]
+        return rhs
+
+    def joint_rates(w):
+        qd = w.copy()
+        qd[:, 1:] -= w[:, :-1]
+        return qd
+
+    def accel(phi, w, rhs_tau, tau):
+        if rubbing:  # friction at every stage's velocity, as simulate() does
+            rhs_tau = on_links(tau - act.friction(joint_rates(w)))
         d = phi[:, :, None] - phi[:, None, :]
         M = a * np.cos(d)
         S = a * np.sin(d)  # a_jk sin(phi_j - phi_k)
@@ -142,18 +156,17 @@ def batch_rollout(
                 kd = np.where(sel, blocks[2], blocks[5])
             q = phi.copy()
             q[:, 1:] -= phi[:, :-1]
-            qd = w.copy()
-            qd[:, 1:] -= w[:, :-1]
-            tau = np.minimum(np.maximum(kp * (ref - q) - kd * qd, lo), hi)
-            rhs_tau = tau.copy()
-            rhs_tau[:, :-1] -= tau[:, 1:]  # torques on the absolute angles
-            k1 = accel(phi, w, rhs_tau)
+            qd = joint_rates(w)
+            box_lo, box_hi = act.limits(qd, lo, hi, empty="brake") if lined else (lo, hi)
+            tau = np.minimum(np.maximum(kp * (ref - q) - kd * qd, box_lo), box_hi)
+            rhs_tau = None if rubbing else on_links(tau)
+            k1 = accel(phi, w, rhs_tau, tau)
             w2 = w + half * k1
-            k2 = accel(phi + half * w, w2, rhs_tau)
+            k2 = accel(phi + half * w, w2, rhs_tau, tau)
             w3 = w + half * k2
-            k3 = accel(phi + half * w2, w3, rhs_tau)
+            k3 = accel(phi + half * w2, w3, rhs_tau, tau)
             w4 = w + dt * k3
-            k4 = accel(phi + dt * w3, w4, rhs_tau)
+            k4 = accel(phi + dt * w3, w4, rhs_tau, tau)
             phi = phi + sixth * (w + 2.0 * w2 + 2.0 * w3 + w4)
             w = w + sixth * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
         phi_log = phi_log.transpose(1, 0, 2)
