@@ -331,3 +331,18 @@ def test_six_d_polytope_of_the_planar_twin_is_flat_and_exact():
         support = np.max(corners @ d)
         assert np.all(P.normals @ corners.T <= P.offsets[:, None] + 1e-9)
         assert support <= np.max(P.vertices @ d) + 1e-9 * np.abs(corners).max()
+
+
+def test_cli_states_the_unit_of_r_star(capsys, tmp_path):
+    """rad/s^2 on an angular task, weighted units under --task-scale, m/s^2 by default."""
+    base = ["sweep", "--samples", "20", "--quiet"]
+    for k, (extra, unit) in enumerate(
+        [
+            (["--robot", "panda", "--axes", "rx,ry,rz"], "rad/s^2"),
+            (["--axes", "x,y,rz", "--task-scale", "1,1,0.5"], "(weighted units)"),
+            ([], "m/s^2"),
+        ]
+    ):
+        assert main([*base, *extra, "--out", str(tmp_path / f"sweep{k}")]) == 0
+        out = capsys.readouterr().out
+        assert "global acceleration radius (min r*): moving" in out and f" {unit}," in out

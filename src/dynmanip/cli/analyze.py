@@ -12,6 +12,7 @@ from ._common import (
     robot_from_args,
     vector_arg,
 )
+from ._units import describe_task, task_units
 
 
 def register(sub) -> None:
@@ -65,29 +66,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(format_analysis(result, vertices=vertices))
     return 0
-
-
-def task_units(task_axes) -> tuple[str, str]:
-    """(unit of the task accelerations, of the task positions), for labels."""
-    from ..robot import is_angular
-
-    angular = [is_angular(name) for name in task_axes]
-    if any(angular) and all(angular):
-        return "rad/s^2", "rad"
-    if any(angular):
-        return "m/s^2 | rad/s^2", "m | rad"
-    return "m/s^2", "m"
-
-
-def describe_task(task_axes) -> str:
-    """``x, y, z (m/s^2); rz (rad/s^2)``: the task components and their units."""
-    from ..robot import is_angular
-
-    linear = [a for a in task_axes if not is_angular(a)]
-    angular = [a for a in task_axes if is_angular(a)]
-    parts = [f"{', '.join(linear)} (m/s^2)"] if linear else []
-    parts += [f"{', '.join(angular)} (rad/s^2)"] if angular else []
-    return "; ".join(parts)
 
 
 def format_analysis(result, *, vertices: bool | None = None) -> str:

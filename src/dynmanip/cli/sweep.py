@@ -23,6 +23,7 @@ from ._common import (
     robot_from_args,
     vector_arg,
 )
+from ._units import radius_unit
 
 
 def register(sub) -> None:
@@ -281,13 +282,14 @@ def run(args: argparse.Namespace) -> int:
     print(f"robot: {robot.name}  states: {summary['states']} ({mode}, seed {args.seed})")
     print(f"joint speed |qd| = {args.speed:g} rad/s, direction: {summary['direction_mode']}")
     print(f"scheduler: {result.scheduler}")
+    unit = radius_unit(robot)
     print(
-        f"global acceleration radius (min r*): moving {result.global_radius:.4f} m/s^2, "
-        f"at rest {result.global_radius_static:.4f} m/s^2"
+        f"global acceleration radius (min r*): moving {result.global_radius:.4f} {unit}, "
+        f"at rest {result.global_radius_static:.4f} {unit}"
     )
     print(
-        f"mean r*: moving {result.mean_radius:.4f} m/s^2, at rest {result.mean_radius_static:.4f}"
-        f" m/s^2; r* = 0 at {st.zero_moving} moving / {st.zero_static} resting states"
+        f"mean r*: moving {result.mean_radius:.4f} {unit}, at rest {result.mean_radius_static:.4f}"
+        f" {unit}; r* = 0 at {st.zero_moving} moving / {st.zero_static} resting states"
     )
     print(f"wrote {out.path}/radius_histogram.png|svg|csv, worst_states.csv, summary.json")
     return 0

@@ -17,6 +17,7 @@ from ._common import (
     robot_from_args,
     vector_arg,
 )
+from ._units import radius_unit, task_units
 
 __all__ = ["register", "run"]
 
@@ -80,13 +81,14 @@ def run(args: argparse.Namespace) -> int:
         summary, drawn, source = _write(out.make(), args, robot, states, res, instants)
     print(f"robot: {robot.name}  steps: {N}  duration: {summary['duration']:g} s")
     print(f"joint velocities: {source}")
+    unit, acc = radius_unit(robot), task_units(robot.task_axes)[0]
     print(
-        f"r*: min {summary['radius_min']:.4f} m/s^2 at t = {summary['radius_min_t']:g} s, "
+        f"r*: min {summary['radius_min']:.4f} {unit} at t = {summary['radius_min_t']:g} s, "
         f"max {summary['radius_max']:.4f}; r* = 0 at {summary['steps_with_zero_radius']} steps"
     )
     print(
-        f"max |x_vel| {summary['x_vel_norm_max']:.4f} m/s^2, "
-        f"max |x_grav| {summary['x_grav_norm_max']:.4f} m/s^2"
+        f"max |x_vel| {summary['x_vel_norm_max']:.4f} {acc}, "
+        f"max |x_grav| {summary['x_grav_norm_max']:.4f} {acc}"
     )
     print(f"wrote {out.path}/results.csv, capability_vs_time.png|svg|csv, {', '.join(drawn)}")
     return 0
