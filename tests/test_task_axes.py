@@ -346,3 +346,32 @@ def test_cli_states_the_unit_of_r_star(capsys, tmp_path):
         assert main([*base, *extra, "--out", str(tmp_path / f"sweep{k}")]) == 0
         out = capsys.readouterr().out
         assert "global acceleration radius (min r*): moving" in out and f" {unit}," in out
+
+
+@pytest.mark.parametrize("task", ["z", "x,z", "x,ry", "x,z,ry", "x,y,z,ry", SIX])
+def test_urdf_twin_polytope_in_every_task_dimension_is_the_corner_hull(task):
+    """The paper's arm from its URDF twin, m = 1..6: the facets against Qhull over its 2^3
+    torque corners in the plane the arm moves in (x, z, ry), the directional capability
+    against the LP.  Components the arm cannot move (y, rx, rz) make the polytope flat."""
+    twin = Robot.from_urdf(os.path.join(DATA, "chiacchio3_xz.urdf"), "tip", axes=task)
+    moving = [j for j, name in enumerate(twin.task_axes) if name in ("x", "z", "ry")]
+    rng = np.random.default_rng(41 + twin.m)
+    for _ in range(3):
+        q, qd = rng.uniform(-3, 3, 3), rng.normal(size=3)
+        u = rng.normal(size=twin.m)
+        u[[j for j in range(twin.m) if j not in moving]] = 0.0
+        u /= np.linalg.norm(u)
+        a = dm.analyze(twin, q, qd, direction=u)
+        P = a.polytope
+        corners = _corners(a)
+        scale = float(np.abs(corners).max())
+        assert P.rank == len(moving)
+        assert np.all(P.normals @ corners.T <= P.offsets[:, None] + 1e-9 * scale)
+        if len(moving) >= 2:  # the facets within the plane of motion, against Qhull there
+            plane = P.normals[:, moving]
+            inner = np.linalg.norm(plane, axis=1) > 1 - 1e-12
+            ours = np.column_stack([plane[inner], P.offsets[inner]])
+            _same_facets(ours, _hull_facets(corners[:, moving]), scale)
+        want = _directional_lp(P, u)
+        got = a.directional.max
+        assert (want is None and got is None) or got == pytest.approx(want, rel=1e-9, abs=1e-9)
