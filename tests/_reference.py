@@ -11,6 +11,9 @@ PlanarChainLagrangian
     symbolically with sympy from the Lagrangian ``T - V`` and lambdified.
 brute_force_zonotope
     Convex hull of all ``2**n`` corners of the box mapped through ``A``.
+corner_hull, assert_same_facets
+    The hull of given points in any dimension (facets merged by plane, extreme
+    points), and the comparison of a polytope's facets with it as sets.
 lp_radius
     Largest origin-centred ball inside a zonotope (hull facets + LP check).
 lp_directional
@@ -445,6 +448,48 @@ def brute_force_zonotope(
         if np.linalg.matrix_rank(N[active], tol=1e-7) == m:
             verts.append(p)
     return np.array(verts), N, d
+
+
+def corner_hull(P: ArrayLike, tol: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Facets (merged by plane) and extreme points of the hull of the points ``P (p, d)``, any d.
+
+    Returns ``(N, d, V)``: unit normals, offsets (the hull is ``{x : N x <= d}``) and
+    the extreme points, with ``tol`` the absolute tolerance of offsets and points.
+    """
+    P = np.asarray(P, dtype=float)
+    hull = ConvexHull(P)
+    E = hull.equations / np.linalg.norm(hull.equations[:, :-1], axis=1)[:, None]
+    # Triangulated facets of one plane agree to round-off: group them on a coarse grid, then
+    # merge the few groups a grid line split.
+    E = np.unique(np.round(E / [*[1e-6] * P.shape[1], 1e-6 + tol]), axis=0, return_index=True)[1]
+    E = hull.equations[E] / np.linalg.norm(hull.equations[E, :-1], axis=1)[:, None]
+    keep = []
+    for j, e in enumerate(E):
+        if not any(
+            np.abs(E[i, :-1] - e[:-1]).max() < 1e-7 and abs(E[i, -1] - e[-1]) < tol for i in keep
+        ):
+            keep.append(j)
+    N, d = E[keep, :-1], -E[keep, -1]
+    candidates = P[hull.vertices]
+    active = np.abs(N @ candidates.T - d[:, None]) <= tol  # (facets, candidates)
+    verts = []
+    for p, on in zip(candidates, active.T):
+        if np.linalg.matrix_rank(N[on], tol=1e-7) == P.shape[1]:
+            if not any(np.abs(p - v).max() <= tol for v in verts):
+                verts.append(p)
+    return N, d, np.array(verts)
+
+
+def assert_same_facets(normals, offsets, N, d, tol: float, *, normal_tol: float = 1e-7) -> None:
+    """Our facets and the reference's are the same set of (unit normal, offset)."""
+    assert len(normals) == len(N), f"{len(normals)} facets, the hull has {len(N)}"
+    for n, off in zip(normals, offsets):
+        j = int(np.argmin(np.abs(N - n).max(axis=1)))
+        assert np.abs(N[j] - n).max() < normal_tol, "a facet normal of ours is not the hull's"
+        assert abs(d[j] - off) <= tol
+    # no two of ours are the same plane (so the counts compare sets)
+    gaps = np.abs(normals[:, None] - normals[None]).max(axis=2) + np.eye(len(normals))
+    assert gaps.min() > normal_tol
 
 
 def zonotope_contains(

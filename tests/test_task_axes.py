@@ -15,9 +15,9 @@ import os
 
 import numpy as np
 import pytest
-from scipy.spatial import ConvexHull
 
 import dynmanip as dm
+from _reference import assert_same_facets, corner_hull, lp_directional, lp_radius
 from dynmanip.cli import main
 from dynmanip.redundancy import self_motion
 from dynmanip.robot import AXIS_NAMES, Robot, chiacchio3, load_robot, parse_axes, radius_units
@@ -142,8 +142,7 @@ def _corners(a) -> np.ndarray:
 
 def _hull_margin(points: np.ndarray) -> float:
     """Signed margin of the origin in the hull of ``points`` (inside: min facet distance)."""
-    eq = ConvexHull(points).equations  # n . x + d <= 0, |n| = 1
-    slack = -eq[:, -1]
+    _, slack, _ = corner_hull(points, 1e-9 * float(np.abs(points).max()))
     assert np.all(slack > 0), "the reference expects the origin inside"
     return float(slack.min())
 
@@ -155,11 +154,11 @@ def test_radius_under_task_scale_is_the_weighted_hull_margin(scale):
     for _ in range(5):
         q, qd = rng.uniform(-3, 3, 3), 0.3 * rng.normal(size=3)
         a = dm.analyze(arm, q, qd)
-        corners = _corners(a) * np.array(scale)
-        if not np.all(ConvexHull(corners).equations[:, -1] < 0):
+        P, w = a.polytope, np.array(scale)
+        want = lp_radius(w[:, None] * P.generators, w * P.center)  # the weighted polytope
+        if want == 0.0:
             assert a.margin <= 0  # outside: the margin is minus a distance
             continue
-        want = _hull_margin(corners)
         assert a.radius == pytest.approx(want, rel=1e-9)
         np.testing.assert_array_equal(a.task_scale, scale)
         batch = dm.analyze_batch(arm, q[None], qd[None])
@@ -248,39 +247,6 @@ def test_analyses_built_on_r_star_refuse_a_mixed_task():
 TASKS = ["z", "x,rz", "x,y,z", "x,y,z,rz", "x,y,z,rx,rz", SIX]
 
 
-def _hull_facets(points: np.ndarray) -> np.ndarray:
-    """Distinct facets (unit normal, offset) of the hull of ``points`` (m >= 2), by Qhull."""
-    eq = ConvexHull(points).equations  # simplicial facets: merge the coplanar ones
-    rows = np.column_stack([eq[:, :-1], -eq[:, -1]])
-    order = np.lexsort(np.round(rows, 7).T[::-1])
-    rows = rows[order]
-    keep = np.ones(len(rows), dtype=bool)
-    keep[1:] = np.any(np.abs(np.diff(rows, axis=0)) > 1e-7, axis=1)
-    return rows[keep]
-
-
-def _same_facets(ours: np.ndarray, ref: np.ndarray, scale: float) -> None:
-    assert len(ours) == len(ref), (len(ours), len(ref))
-    for row in ours:
-        gap = np.abs(ref - row)
-        gap[:, -1] /= scale
-        assert np.min(np.max(gap, axis=1)) < 1e-8, row
-
-
-def _directional_lp(P, u: np.ndarray) -> float | None:
-    """max a with a u = c + G s, |s|_inf <= 1, by HiGHS (variables a, s)."""
-    from scipy.optimize import linprog
-
-    G, c = P.generators, P.center
-    k = G.shape[1]
-    A_eq = np.column_stack([u, -G])
-    res = linprog(
-        np.r_[-1.0, np.zeros(k)], A_eq=A_eq, b_eq=c, bounds=[(None, None)] + [(-1, 1)] * k,
-        method="highs",
-    )  # fmt: skip
-    return None if res.status == 2 else -res.fun
-
-
 @pytest.mark.parametrize("task", TASKS)
 def test_panda_polytope_in_every_task_dimension_is_the_corner_hull(task):
     """m = 1..6 on the Panda: facets equal Qhull over the 2^7 torque corners, r* the hull
@@ -302,14 +268,14 @@ def test_panda_polytope_in_every_task_dimension_is_the_corner_hull(task):
         if m == 1:
             np.testing.assert_allclose(np.sort(P.offsets), np.sort([corners.max(), -corners.min()]))
         else:
-            facets = np.column_stack([P.normals, P.offsets])
-            _same_facets(facets, _hull_facets(corners), scale)
+            N, d, _ = corner_hull(corners, 1e-8 * scale)
+            assert_same_facets(P.normals, P.offsets, N, d, 1e-8 * scale, normal_tol=1e-8)
             assert np.all(P.normals @ corners.T <= P.offsets[:, None] + 1e-9 * scale)
         w_corners = corners * weights
         inside = np.all(w_corners.max(axis=0) > 0) and np.all(w_corners.min(axis=0) < 0)
-        if m > 1 and inside and np.all(ConvexHull(w_corners).equations[:, -1] < 0):
+        if m > 1 and inside and np.all(corner_hull(w_corners, 1e-9 * scale)[1] > 0):
             assert a.radius == pytest.approx(_hull_margin(w_corners), rel=1e-9)
-        want = _directional_lp(P, u)
+        want = lp_directional(P.generators, P.center, u)
         got = a.directional.max
         assert (want is None and got is None) or got == pytest.approx(want, rel=1e-9, abs=1e-9)
         b = dm.analyze_batch(weighted, q[None], qd[None], direction=u)
@@ -370,8 +336,8 @@ def test_urdf_twin_polytope_in_every_task_dimension_is_the_corner_hull(task):
         if len(moving) >= 2:  # the facets within the plane of motion, against Qhull there
             plane = P.normals[:, moving]
             inner = np.linalg.norm(plane, axis=1) > 1 - 1e-12
-            ours = np.column_stack([plane[inner], P.offsets[inner]])
-            _same_facets(ours, _hull_facets(corners[:, moving]), scale)
-        want = _directional_lp(P, u)
+            N, d, _ = corner_hull(corners[:, moving], 1e-8 * scale)
+            assert_same_facets(plane[inner], P.offsets[inner], N, d, 1e-8 * scale, normal_tol=1e-8)
+        want = lp_directional(P.generators, P.center, u)
         got = a.directional.max
         assert (want is None and got is None) or got == pytest.approx(want, rel=1e-9, abs=1e-9)

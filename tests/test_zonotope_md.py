@@ -23,9 +23,8 @@ import warnings
 import numpy as np
 import pytest
 from scipy.optimize import linprog
-from scipy.spatial import ConvexHull
 
-from _reference import lp_directional, lp_distance
+from _reference import assert_same_facets, corner_hull, lp_directional, lp_distance
 from dynmanip.capability import (
     acceleration_polytope,
     directional_capability,
@@ -57,43 +56,6 @@ def _scale(G):
     return float(np.linalg.norm(G, axis=0).sum()) + 1.0
 
 
-def _hull(P, tol):
-    """Facets (merged by plane) and extreme points of the hull of the points ``P (p, d)``."""
-    hull = ConvexHull(P)
-    E = hull.equations / np.linalg.norm(hull.equations[:, :-1], axis=1)[:, None]
-    # Triangulated facets of one plane agree to round-off: group them on a coarse grid, then
-    # merge the few groups a grid line split.
-    E = np.unique(np.round(E / [*[1e-6] * P.shape[1], 1e-6 + tol]), axis=0, return_index=True)[1]
-    E = hull.equations[E] / np.linalg.norm(hull.equations[E, :-1], axis=1)[:, None]
-    keep = []
-    for j, e in enumerate(E):
-        if not any(
-            np.abs(E[i, :-1] - e[:-1]).max() < 1e-7 and abs(E[i, -1] - e[-1]) < tol for i in keep
-        ):
-            keep.append(j)
-    N, d = E[keep, :-1], -E[keep, -1]
-    candidates = P[hull.vertices]
-    active = np.abs(N @ candidates.T - d[:, None]) <= tol  # (facets, candidates)
-    verts = []
-    for p, on in zip(candidates, active.T):
-        if np.linalg.matrix_rank(N[on], tol=1e-7) == P.shape[1]:
-            if not any(np.abs(p - v).max() <= tol for v in verts):
-                verts.append(p)
-    return N, d, np.array(verts)
-
-
-def _same_facets(normals, offsets, N, d, tol):
-    """Our facets and the reference's are the same set of (unit normal, offset)."""
-    assert len(normals) == len(N), f"{len(normals)} facets, the hull has {len(N)}"
-    for n, off in zip(normals, offsets):
-        j = int(np.argmin(np.abs(N - n).max(axis=1)))
-        assert np.abs(N[j] - n).max() < 1e-7, "a facet normal of ours is not the hull's"
-        assert abs(d[j] - off) <= tol
-    # no two of ours are the same plane (so the counts compare sets)
-    gaps = np.abs(normals[:, None] - normals[None]).max(axis=2) + np.eye(len(normals))
-    assert gaps.min() > 1e-7
-
-
 def _same_points(A, B, tol):
     assert A.shape == B.shape, f"{len(A)} points, expected {len(B)}"
     assert np.linalg.norm(A[:, None] - B[None], axis=2).min(axis=1).max() <= tol
@@ -110,8 +72,8 @@ def check_full(G, c=None, *, vertices=True):
     pts = _corners(G, c)
     assert (z.normals @ pts.T <= z.offsets[:, None] + tol).all(), "a corner is outside"
     assert len(z.normals) <= max_facet_count(*G.shape)
-    N, d, V = _hull(pts, tol)
-    _same_facets(z.normals, z.offsets, N, d, tol)
+    N, d, V = corner_hull(pts, tol)
+    assert_same_facets(z.normals, z.offsets, N, d, tol)
     if vertices:
         _same_points(z.vertices, V, tol)
     return z
@@ -245,7 +207,7 @@ def _flat_reference(G, c, rank, tol):
     U = np.linalg.svd(G)[0]
     B = U[:, :rank]
     P = _corners(B.T @ G, B.T @ c)
-    N, d, V = _hull(P, tol)
+    N, d, V = corner_hull(P, tol)
     return B, N, d, V @ B.T + (c - B @ (B.T @ c))
 
 
@@ -261,7 +223,7 @@ def test_flat_zonotopes_are_their_hull_in_the_affine_hull_and_equalities(m, rank
     B, N, d, V = _flat_reference(G, c, rank, tol)
     # the facets within the hull: those whose normals lie in it
     inside = np.linalg.norm(z.normals @ B, axis=1) > 1 - 1e-9
-    _same_facets(
+    assert_same_facets(
         z.normals[inside] @ B,
         z.offsets[inside] - z.normals[inside] @ (c - B @ (B.T @ c)),
         N,
@@ -388,7 +350,7 @@ def test_margin_direction_and_distance_equal_their_lps(m):
         c = 0.3 * rng.normal(size=m)
         z = zonotope(G, c)
         scale = _scale(G)
-        N, d, _ = _hull(_corners(G, c), TOL * scale)
+        N, d, _ = corner_hull(_corners(G, c), TOL * scale)
         # inside: r* is the largest ball about the point
         for p in [np.zeros(m), 0.2 * rng.normal(size=m)]:
             assert signed_margin(z, p) == pytest.approx(_lp_margin(N, d, p), abs=1e-9 * scale)
@@ -475,8 +437,8 @@ def test_the_6d_panda_polytope_equals_the_hull_of_its_torque_corners(panda6):
         half, mid = 0.5 * (robot.tau_max - robot.tau_min), 0.5 * (robot.tau_max + robot.tau_min)
         G, c = JMinv * half, JMinv @ (mid - g)
         tol = TOL * _scale(G)
-        N, d, V = _hull(_corners(G, c), tol)
-        _same_facets(P.normals, P.offsets, N, d, tol)
+        N, d, V = corner_hull(_corners(G, c), tol)
+        assert_same_facets(P.normals, P.offsets, N, d, tol)
         _same_points(P.vertices, V, tol)
 
 
@@ -497,7 +459,7 @@ def test_the_6d_panda_polytope_equals_pycapacity(panda6):
         for j in range(1, len(Hn)):  # pycapacity lists a plane once per subset
             if np.abs(Hn[unique] - Hn[j]).max(axis=1).min() > 1e-7:
                 unique.append(j)
-        _same_facets(P.normals, P.offsets, Hn[unique], dn[unique], 1e-8 * scale)
+        assert_same_facets(P.normals, P.offsets, Hn[unique], dn[unique], 1e-8 * scale)
         _same_points(P.vertices, peer.vertices.T, 1e-7 * scale)
 
 
