@@ -145,9 +145,13 @@ def radius_units(robot: RobotModel) -> RadiusUnits:
     rad/s^2) components has no common unit, so a ball in it means nothing
     until the user weighs one against the other; r* is then undefined unless
     the robot has a ``task_scale``.  The polytope, its facets, the
-    directional capability and the ellipsoid do not need one.
+    directional capability and the ellipsoid do not need one.  A
+    :class:`~dynmanip.robot.Robot` checked its weights when it was built and
+    keeps them read-only; any other model's are checked here.
     """
-    scale = check_task_scale(getattr(robot, "task_scale", None), robot.m)
+    scale = getattr(robot, "task_scale", None)
+    if not isinstance(robot, Robot):
+        scale = check_task_scale(scale, robot.m)
     angular = [is_angular(name) for name in robot.task_axes]
     if scale is None and any(angular) and not all(angular):
         axes = ",".join(robot.task_axes)
