@@ -11,6 +11,7 @@ import sys
 import threading
 from pathlib import Path
 
+from .._validation import check_joint_vector
 from ._common import (
     CLIError,
     add_robot_arguments,
@@ -150,8 +151,8 @@ def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     explorer, meshes = _explorer(args, robot)
     for given, name in ((args.q, "--q"), (args.qd, "--qd")):
-        if given is not None and given.size != robot.n:
-            raise CLIError(f"{name} must have {robot.n} entries for {robot.name}, got {given.size}")
+        if given is not None:
+            check_joint_vector(name, given, robot)
     if args.q is not None:
         explorer.frame(args.q, args.qd)  # a state the analysis refuses fails here, in one line
     _setup_logging()

@@ -154,8 +154,8 @@ def _sensitivity_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def report(data: dict, checks: list[Check], prefix: str = "") -> str:
-    """The Markdown section; figure links are ``prefix + "figure3.png"``."""
+def report(data: dict, checks: list[Check]) -> str:
+    """The Markdown section; figure links are relative to the case's folder."""
     sm, s, o = data["self_motion"], data["search"], data["other_search"]
     sb, mb = s.static_best, s.moving_best
     osb, omb = o.static_best, o.moving_best
@@ -189,13 +189,13 @@ velocity and gravity).  "Moving" is the self-motion itself, as the paper describ
 joint 1 at 1 rad/s and joints 2 and 3 "in accordance with the inverse kinematics
 solution given q1", i.e. q̇ with J q̇ = 0 and q̇1 = 1 (`self_motion_velocity`).
 
-![Figure 3: best static and best moving postures, stationary and moving]({prefix}figure3.png)
+![Figure 3: best static and best moving postures, stationary and moving](figure3.png)
 
 *Figure 3: the polytope and ellipsoids of the best static posture (a, b) and of the best moving
 posture (c, d), stationary (a, c) and moving (b, d); the horizontal line is the largest leftward
 acceleration, from the end-effector to the polytope's boundary.  Data: `figure3.csv`.*
 
-![Figure 4: the largest leftward acceleration along the self-motion]({prefix}figure4.png)
+![Figure 4: the largest leftward acceleration along the self-motion](figure4.png)
 
 *Figure 4: the largest leftward acceleration at each q1, stationary (gray) and moving (black);
 arrows mark the postures of Figure 3, the inset zooms on the last 0.03 rad before the links

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..report import Check, checks_table, portable_command
+from ..report import Check, checks_table
 from ..robot import wrap_angle
 from ..simulation import energy_scale
 from .paper import CASE_C_TIMES
@@ -204,11 +204,7 @@ def comparison(study, ev: dict) -> list[Check]:
 def csv_columns(study) -> dict:
     """The columns of trajectory.csv, :data:`CSV_COLUMNS` first."""
     tr, an = study.trajectory, study.analysis
-    cols = {"t": tr.t}
-    for j in range(3):
-        cols[f"q{j + 1}"] = tr.q[:, j]
-    for j in range(3):
-        cols[f"qd{j + 1}"] = tr.qd[:, j]
+    cols = tr.columns()  # t, q1..q3, qd1..qd3 (the States columns)
     for j in range(3):
         cols[f"tau{j + 1}"] = tr.tau[:, j]
     cols["xdd_x"], cols["xdd_y"] = tr.xdd[:, 0], tr.xdd[:, 1]
@@ -240,6 +236,7 @@ def section(study, ev: dict, checks: list[Check], prov: dict) -> str:
     kick, low, down, tf = ev["kick"], ev["low_velocity"], ev["downward"], ev["transfer"]
     sing = ev["nearest_singularity"]
     lim = ev["all_at_limits"]
+    paper = CASE_C_TIMES  # the times Section III-C gives, s
     shown = [c.claim for c in checks if c.passed]
     missing = [c.claim for c in checks if not c.passed]
     lines = [
@@ -249,7 +246,7 @@ def section(study, ev: dict, checks: list[Check], prov: dict) -> str:
         f"hanging straight down to straight up under the shipped switching-PD policy "
         f"(`dynmanip/data/{POLICY_RESOURCE}`), simulated for {study.task.duration:g} s with RK4 "
         f"at dt = {study.task.dt * 1e3:g} ms and torques saturated at 100/30/4 N m.  The policy "
-        f"was learned from scratch by `{portable_command(str(prov.get('command', '?')))}` "
+        f"was learned from scratch by `{prov.get('command', '?')}` "
         f"({prov.get('method', '?')}, {prov.get('evaluations', '?')} rollouts, seed "
         f"{prov.get('seed', '?')}, {prov.get('wall_time_s', '?')} s); its switch time is "
         f"t = {study.policy.t_switch:.3f} s.",
@@ -306,22 +303,22 @@ def section(study, ev: dict, checks: list[Check], prov: dict) -> str:
     if low:
         lines.append(
             f"- *Low-velocity posture*: the kinetic energy falls to {low['kinetic']:.1f} J at "
-            f"t = {low['t']:.2f} s (paper: about 0.40 s) in the posture q = "
+            f"t = {low['t']:.2f} s (paper: about {paper['low_velocity']:.2f} s) in the posture q = "
             f"{np.round(low['q'], 2).tolist()} rad, the top of the back-swing."
         )
     if down:
         lines.append(
             f"- *Downward acceleration toward the singularity*: xdd_y < 0 from t = "
-            f"{down['t_start']:.2f} s to {down['t_end']:.2f} s (paper: from 0.75 s), reaching "
-            f"{down['min_xdd_y']:.1f} m/s^2."
+            f"{down['t_start']:.2f} s to {down['t_end']:.2f} s "
+            f"(paper: from {paper['downward']:.2f} s), reaching {down['min_xdd_y']:.1f} m/s^2."
         )
     lines.append(
         f"- *The kick*: |x_vel| peaks at {kick['x_vel_norm']:.1f} m/s^2 at t = {kick['t']:.2f} s "
-        f"(paper: 0.92 s), against |x_grav| = {kick['x_grav_norm']:.1f} m/s^2; x_vel points "
-        f"{kick['x_vel_angle_from_vertical_deg']:.0f} deg from straight up and the attained "
-        f"acceleration is [{kick['xdd'][0]:.1f}, {kick['xdd'][1]:.1f}] m/s^2.  The nearest "
-        f"kinematic singularity (smallest sigma_min(J) = {sing['sigma_min_J']:.3f} m) is passed at "
-        f"t = {sing['t']:.2f} s with relative link angles q2, q3 = "
+        f"(paper: {paper['kick']:.2f} s), against |x_grav| = {kick['x_grav_norm']:.1f} m/s^2; "
+        f"x_vel points {kick['x_vel_angle_from_vertical_deg']:.0f} deg from straight up and the "
+        f"attained acceleration is [{kick['xdd'][0]:.1f}, {kick['xdd'][1]:.1f}] m/s^2.  The "
+        f"nearest kinematic singularity (smallest sigma_min(J) = {sing['sigma_min_J']:.3f} m) is "
+        f"passed at t = {sing['t']:.2f} s with relative link angles q2, q3 = "
         f"{np.round(sing['link_angles_deg'], 1).tolist()} deg (0 = aligned)."
     )
     if tf:
@@ -346,7 +343,7 @@ def section(study, ev: dict, checks: list[Check], prov: dict) -> str:
         f"Shown: {'; '.join(shown) if shown else 'none'}.  "
         f"Not shown: {'; '.join(missing) if missing else 'none'}.",
         "",
-        f"Our timing differs from the paper's (its kick is at 0.92 s, ours at "
+        f"Our timing differs from the paper's (its kick is at {paper['kick']:.2f} s, ours at "
         f"{kick['t']:.2f} s): the policy class is the same but the learned parameters, the "
         f"cost and the episode ({study.task.duration:g} s, hold the last "
         f"{study.task.hold:g} s) are ours.  The total energy rises by "
