@@ -275,10 +275,15 @@ class ExplorerApp:
                 self._speed.value = speed
                 for h in self._qd:
                     h.min, h.max = -speed, speed
-            for h, v in zip(self._q, self.explorer.slider_q(q)):
-                h.value = float(v)
-            for h, v in zip(self._qd, np.clip(qd, -self._speed.value, self._speed.value)):
-                h.value = float(v)
+            self._show_state(q, qd)
+
+    def _show_state(self, q, qd) -> None:
+        """Move the joint sliders to (q, qd) (velocities clipped to the speed range); the
+        caller holds :meth:`_quiet_updates` so that the move is not read back as input."""
+        for h, v in zip(self._q, self.explorer.slider_q(q)):
+            h.value = float(v)
+        for h, v in zip(self._qd, np.clip(qd, -self._speed.value, self._speed.value)):
+            h.value = float(v)
 
     class _Quiet:
         def __init__(self, app) -> None:
@@ -334,10 +339,7 @@ class ExplorerApp:
         frame = ex.frame(q, qd, direction=d, scale=scale)
         if sample is not None:
             with self._quiet_updates():
-                for h, v in zip(self._q, ex.slider_q(q)):
-                    h.value = float(v)
-                for h, v in zip(self._qd, np.clip(qd, -self._speed.value, self._speed.value)):
-                    h.value = float(v)
+                self._show_state(q, qd)
         self._draw(frame, scale, sample)
 
     def _draw(self, f: Frame, scale: float, sample) -> None:
