@@ -236,12 +236,11 @@ def simulate(
     lined, rubbing = act.has_motor_lines, act.has_friction
 
     def fd(q, qd, tau):
+        """q_dd at a stage and the friction power tau_f . qd there (W; 0 without friction)."""
         if rubbing:
-            tau = tau - act.friction(qd)
-        return robot.forward_dynamics(q, qd, tau, check_input=False)
-
-    def rubbed(v) -> float:  # friction power tau_f . qd, W
-        return float(act.friction(v) @ v) if rubbing else 0.0
+            tau_f = act.friction(qd)
+            return robot.forward_dynamics(q, qd, tau - tau_f, check_input=False), float(tau_f @ qd)
+        return robot.forward_dynamics(q, qd, tau, check_input=False), 0.0
 
     def energies(q, qd):
         return (
@@ -273,7 +272,7 @@ def simulate(
             tau = np.minimum(np.maximum(cmd, lo_i), hi_i)
         else:
             tau = np.minimum(np.maximum(cmd, lo), hi)
-        k1v = fd(q, qd, tau)
+        k1v, p1 = fd(q, qd, tau)
         q_log[i], qd_log[i], tau_log[i], cmd_log[i], qdd_log[i] = q, qd, tau, cmd, k1v
         kin[i], pot[i] = energies(q, qd)
         work[i] = w
@@ -282,15 +281,15 @@ def simulate(
         if i == steps:
             break
         v2 = qd + half * k1v
-        k2v = fd(q + half * qd, v2, tau)
+        k2v, p2 = fd(q + half * qd, v2, tau)
         v3 = qd + half * k2v
-        k3v = fd(q + half * v2, v3, tau)
+        k3v, p3 = fd(q + half * v2, v3, tau)
         v4 = qd + dt * k3v
-        k4v = fd(q + dt * v3, v4, tau)
+        k4v, p4 = fd(q + dt * v3, v4, tau)
         dq = sixth * (qd + 2.0 * v2 + 2.0 * v3 + v4)
         w += float(tau @ dq)
         if rubbing:  # the same stages: dt/6 (P1 + 2 P2 + 2 P3 + P4), P = -tau_f . qd
-            lost -= sixth * (rubbed(qd) + 2.0 * rubbed(v2) + 2.0 * rubbed(v3) + rubbed(v4))
+            lost -= sixth * (p1 + 2.0 * p2 + 2.0 * p3 + p4)
         q = q + dq
         qd = qd + sixth * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
         if not math.isfinite(w + float(qd.sum())):  # NaN/inf propagate into both
