@@ -43,9 +43,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._validation import StateError, as_real_array
 
-__all__ = ["ActuatorModel", "actuator_model", "ideal_actuators"]
+__all__ = ["FIELDS", "ActuatorModel", "actuator_model", "ideal_actuators"]
 
-_FIELDS = ("no_load_speed", "viscous", "coulomb", "qd_limits")
+FIELDS = ("no_load_speed", "viscous", "coulomb", "qd_limits")
+"""The per-joint quantities of the model: its fields, and the builders' keywords."""
 
 
 def _per_joint(name: str, value, n: int, *, default: float, infinite: bool, positive: bool):
@@ -223,19 +224,19 @@ class ActuatorModel:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, ActuatorModel):
             return NotImplemented
-        return all(np.array_equal(getattr(self, k), getattr(other, k)) for k in _FIELDS)
+        return all(np.array_equal(getattr(self, k), getattr(other, k)) for k in FIELDS)
 
     __hash__ = None  # type: ignore[assignment]  # mutable-looking arrays: not hashable
 
     def to_dict(self) -> dict:
         """The model as lists (inf for "none"; the CLI writes it as null)."""
-        return {name: getattr(self, name).tolist() for name in _FIELDS}
+        return {name: getattr(self, name).tolist() for name in FIELDS}
 
     def __repr__(self) -> str:
         def show(a):
             return "none" if not np.any(a) or np.isinf(a).all() else a.tolist()
 
-        body = ", ".join(f"{k}={show(getattr(self, k))}" for k in _FIELDS)
+        body = ", ".join(f"{k}={show(getattr(self, k))}" for k in FIELDS)
         return f"ActuatorModel(n={self.n}, {body})"
 
 

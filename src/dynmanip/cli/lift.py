@@ -8,6 +8,7 @@ import math
 import os
 import shlex
 
+from ..actuators import FIELDS as ACTUATOR_FIELDS
 from ._common import (
     CLIError,
     OutputDir,
@@ -192,7 +193,7 @@ def _reconstruct(args: argparse.Namespace) -> str:
         parts.append(f"--workers {args.workers}")
     if args.method != "cmaes":
         parts.append(f"--method {args.method}")
-    for option in ("no_load_speed", "viscous", "coulomb", "qd_limits"):
+    for option in ACTUATOR_FIELDS:  # the --no-load-speed ... options
         value = getattr(args, option)
         if value is not None:
             parts.append(f"--{option.replace('_', '-')} {','.join(f'{v:g}' for v in value)}")

@@ -13,16 +13,12 @@ from numpy.typing import ArrayLike, NDArray
 from ..actuators import ActuatorModel, actuator_model
 
 __all__ = [
-    "ACTUATOR_KEYWORDS",
     "Actuated",
     "actuators_of",
     "as_build",
     "resolve_actuators",
     "urdf_qd_limits",
 ]
-
-ACTUATOR_KEYWORDS = ("no_load_speed", "viscous", "coulomb", "qd_limits")
-"""The builders' keywords of the actuator model (:func:`~dynmanip.actuators.actuator_model`)."""
 
 
 def urdf_qd_limits(model) -> NDArray[np.float64]:
@@ -46,7 +42,7 @@ def resolve_actuators(
 
 def as_build(model: ActuatorModel) -> dict:
     """The model as builder keywords (tuples, so that a rebuild gives the same model)."""
-    return {key: tuple(getattr(model, key).tolist()) for key in ACTUATOR_KEYWORDS}
+    return {key: tuple(values) for key, values in model.to_dict().items()}
 
 
 class Actuated:
