@@ -125,14 +125,14 @@ def batch_rollout(
         rhs[:, :-1] -= tau[:, 1:]
         return rhs
 
-    def joint_rates(w):
-        qd = w.copy()
-        qd[:, 1:] -= w[:, :-1]
-        return qd
+    def relative(phi):  # absolute link angles (or rates) -> joint angles (or rates)
+        q = phi.copy()
+        q[:, 1:] -= phi[:, :-1]
+        return q
 
     def accel(phi, w, rhs_tau, tau):
         if rubbing:  # friction at every stage's velocity, as simulate() does
-            rhs_tau = on_links(tau - act.friction(joint_rates(w)))
+            rhs_tau = on_links(tau - act.friction(relative(w)))
         d = phi[:, :, None] - phi[:, None, :]
         M = a * np.cos(d)
         S = a * np.sin(d)  # a_jk sin(phi_j - phi_k)
@@ -154,9 +154,7 @@ def batch_rollout(
                 ref = np.where(sel, blocks[0], blocks[3])
                 kp = np.where(sel, blocks[1], blocks[4])
                 kd = np.where(sel, blocks[2], blocks[5])
-            q = phi.copy()
-            q[:, 1:] -= phi[:, :-1]
-            qd = joint_rates(w)
+            q, qd = relative(phi), relative(w)
             box_lo, box_hi = act.limits(qd, lo, hi, empty="brake") if lined else (lo, hi)
             tau = np.minimum(np.maximum(kp * (ref - q) - kd * qd, box_lo), box_hi)
             rhs_tau = None if rubbing else on_links(tau)

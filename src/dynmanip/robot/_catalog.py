@@ -89,7 +89,9 @@ def example_robot_data_dir() -> str:
     )
 
 
-def _example_arm(name: str, gravity: float, payload: float, axes, task_scale) -> Robot:
+def _example_arm(
+    name: str, gravity: float, payload: float, axes, task_scale, actuators: dict
+) -> Robot:
     spec = _EXAMPLE_ARMS[name]
     if payload:
         raise RobotModelError(
@@ -104,6 +106,7 @@ def _example_arm(name: str, gravity: float, payload: float, axes, task_scale) ->
         name=name,
         axes=axes,
         task_scale=task_scale,
+        **actuators,
     )
 
 
@@ -170,11 +173,8 @@ def load_robot(
     if name == "chiacchio3":
         axes = axes or "xy"
         robot = chiacchio3(gravity=gravity, payload=payload, axes=axes, task_scale=task_scale)
-    elif name in _EXAMPLE_ARMS:
-        robot = _example_arm(name, gravity, payload, axes or "xyz", task_scale)
-    else:
-        robot = None
-    if robot is not None:
         return robot.with_actuators(**actuators) if actuators else robot
+    if name in _EXAMPLE_ARMS:  # the actuators go to from_urdf: the URDF is read once
+        return _example_arm(name, gravity, payload, axes or "xyz", task_scale, actuators)
     known = ", ".join(robot_names())
     raise RobotModelError(f"unknown robot {name!r}; known robots: {known} (or use --urdf)")
