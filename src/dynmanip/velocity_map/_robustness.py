@@ -300,27 +300,17 @@ def robustness_from_polytope(
     lam = w[:, 0].copy()
     flat = bool(P0.is_flat)
     r0 = 0.0 if flat else max(0.0, float(P0.offsets.min()))
+    rates = {}  # ideal actuators: the exact closed forms (no rates)
     if actuated is not None and not actuated[0].ideal:
         act, lo, hi, scale = actuated
         beta, coul, empty = facet_rates(P0.normals, P0.generators, act, lo, hi, scale)
-        rob = VelocityRobustness(
-            normals=P0.normals, offsets=P0.offsets, facet_eigenvalues=lam,
-            facet_qd=V[:, :, 0].copy(), stationary_radius=r0, fraction=fraction,
-            safe_speed=0.0, zero_speed=0.0, flat=flat, facet_rates=beta,
-            facet_coulomb=coul, empty_speed=empty,
-        )  # fmt: skip
-        return replace(rob, safe_speed=_speed_for(rob, fraction), zero_speed=_speed_for(rob, 0.0))
-    return VelocityRobustness(
-        normals=P0.normals,
-        offsets=P0.offsets,
-        facet_eigenvalues=lam,
-        facet_qd=V[:, :, 0].copy(),
-        stationary_radius=r0,
-        fraction=fraction,
-        safe_speed=_closed_form_speed(P0.offsets, lam, r0, flat, fraction),
-        zero_speed=_closed_form_speed(P0.offsets, lam, r0, flat, 0.0),
-        flat=flat,
-    )
+        rates = {"facet_rates": beta, "facet_coulomb": coul, "empty_speed": empty}
+    rob = VelocityRobustness(
+        normals=P0.normals, offsets=P0.offsets, facet_eigenvalues=lam,
+        facet_qd=V[:, :, 0].copy(), stationary_radius=r0, fraction=fraction,
+        safe_speed=0.0, zero_speed=0.0, flat=flat, **rates,
+    )  # fmt: skip
+    return replace(rob, safe_speed=_speed_for(rob, fraction), zero_speed=_speed_for(rob, 0.0))
 
 
 def _clip_halfplanes(normals, offsets, bound: float) -> NDArray[np.float64]:
