@@ -85,10 +85,10 @@ class _Eval:
     moving_margin: float
 
 
-def _evaluate(robot, qs, d, drive, speed) -> list[_Eval]:
+def _evaluate(robot, qs, d, drive, speed, conditions=("static", "moving")) -> list[_Eval]:
     """Directional capability at each configuration of ``qs (k, n)``, at rest and moving with
-    the self-motion velocity there: two batched analyses (the kernel of
-    :func:`~dynmanip.analyze_batch`)."""
+    the self-motion velocity there: a batched analysis (the kernel of
+    :func:`~dynmanip.analyze_batch`) per condition asked for; the others are NaN."""
     from ..analysis import analyze_terms_batch
     from ..robot import actuators_of
 
@@ -96,7 +96,12 @@ def _evaluate(robot, qs, d, drive, speed) -> list[_Eval]:
     limits = {"tau_min": robot.tau_min, "tau_max": robot.tau_max, "direction": d}
     limits["actuators"] = actuators_of(robot)  # torque-speed lines and friction at each qd
     rest = robot.batch_terms(qs)
-    static = analyze_terms_batch(rest, **limits, facets=False, polytopes=True)
+    static_accel, static_margin = np.full(k, np.nan), np.full(k, np.nan)
+    static_active = np.zeros((k, n), dtype=np.int8)
+    if "static" in conditions:
+        static = analyze_terms_batch(rest, **limits, facets=False, polytopes=True)
+        static_accel, static_margin = static.directional, static.margin
+        static_active = _exits(static, d)
     qd = np.full((k, n), np.nan)
     for i, J in enumerate(rest.J):
         try:
@@ -106,25 +111,17 @@ def _evaluate(robot, qs, d, drive, speed) -> list[_Eval]:
     ok = np.flatnonzero(np.isfinite(qd).all(axis=1))
     moving_accel, moving_margin = np.full(k, np.nan), np.full(k, np.nan)
     moving_active = np.zeros((k, n), dtype=np.int8)
-    if ok.size:
+    if ok.size and "moving" in conditions:
         moving = analyze_terms_batch(
             robot.batch_terms(qs[ok], qd[ok]), **limits, facets=False, polytopes=True
         )
         moving_accel[ok], moving_margin[ok] = moving.directional, moving.margin
         moving_active[ok] = _exits(moving, d)
-    static_active = _exits(static, d)
     return [
-        _Eval(
-            qd[i],
-            float(static.directional[i]),
-            float(moving_accel[i]),
-            static_active[i],
-            moving_active[i],
-            float(static.margin[i]),
-            float(moving_margin[i]),
-        )  # fmt: skip
+        _Eval(qd[i], float(static_accel[i]), float(moving_accel[i]), static_active[i],
+              moving_active[i], float(static_margin[i]), float(moving_margin[i]))
         for i in range(k)
-    ]
+    ]  # fmt: skip
 
 
 def _exits(res, d) -> NDArray[np.int8]:
@@ -484,7 +481,8 @@ def _refine(robot, qs, k, x0, d, drive, speed, cond, levels, points):
         on_curve = [i for i, (_, ok) in enumerate(projected) if ok]
         values = np.full(len(cands), -np.inf)
         if on_curve:
-            evals = _evaluate(robot, np.array([projected[i][0] for i in on_curve]), d, drive, speed)
+            on = np.array([projected[i][0] for i in on_curve])
+            evals = _evaluate(robot, on, d, drive, speed, conditions=(cond,))  # only cond's
             values[on_curve] = [_value(e, cond) for e in evals]
         j = int(np.argmax(values))
         if not np.isfinite(values[j]):
