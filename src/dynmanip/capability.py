@@ -270,18 +270,17 @@ def margin_batch(
     in closed form for polytopes in generic position).  A flat polytope has no
     interior, so its margin is never positive.  Shape (N,).
     """
-    N = len(z)
     gaps = z.offsets if points is None else z.offsets - np.einsum("nfm,nm->nf", z.normals, points)
     slack = np.fmin.reduce(gaps, axis=1, initial=np.inf)  # fmin: the NaN padding is ignored
     full = z.rank == z.dim
     inside = full & (slack > z.tolerance)
-    if np.logical_and.reduce(inside):
+    if np.logical_and.reduce(inside):  # every state inside (also true of an empty stack)
         return slack
     margin = np.where(inside, slack, 0.0)
     away = np.flatnonzero(~inside & ~(full & (slack >= -z.tolerance)))
     if away.size:
         margin[away] = 0.0 - distance_batch(z, points, away)  # 0.0 - 0.0 is +0.0, never -0.0
-    return margin if N else np.zeros(0)
+    return margin
 
 
 def _one(polytope: Zonotope, point: ArrayLike | None):

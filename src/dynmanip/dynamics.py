@@ -18,6 +18,7 @@ Two layers:
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -145,9 +146,7 @@ class BatchTerms:
 
     def replace(self, **changes) -> BatchTerms:
         """A copy with some fields replaced (e.g. ``C`` and ``jdot_qdot`` zero: at rest)."""
-        values = {f.name: getattr(self, f.name) for f in fields(self)}
-        values.update(changes)
-        return BatchTerms(**values)
+        return dataclasses.replace(self, **changes)
 
     @property
     def x_vel(self) -> NDArray[np.float64]:

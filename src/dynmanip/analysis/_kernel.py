@@ -16,8 +16,8 @@ thousands.  The steps, each a call into the module that owns the formula:
 4. one batched SVD of ``J M^-1 L`` -- the rank of every polytope and the
    weighted dynamic manipulability ellipsoids (Eqs. 13-17), through
    :func:`dynmanip.ellipsoid.principal_axes`;
-5. :func:`dynmanip.zonotope.zonotope_batch` -- the facets (and, on request,
-   the vertices);
+5. :func:`dynmanip.zonotope.zonotope_batch` -- the facets (a state's vertices
+   are enumerated when its polytope is first asked for them);
 6. :func:`dynmanip.capability.margin_batch` and
    :func:`dynmanip.capability.directional_batch` -- r*, the signed margin and
    the directional capability.
@@ -109,7 +109,6 @@ def evaluate(
     tau_max: NDArray[np.float64],
     direction: NDArray[np.float64] | None = None,
     *,
-    vertices: bool = False,
     task_scale: NDArray[np.float64] | None = None,
     radius: bool = True,
     tau_friction: NDArray[np.float64] | None = None,
@@ -124,8 +123,6 @@ def evaluate(
         Validated torque limits, the same at every state or per state.
     direction : (m,) ndarray, optional
         Validated unit direction for the directional capability.
-    vertices : bool
-        Also enumerate the polytopes' vertices (and facet polygons in 3-D).
     task_scale : (m,) ndarray, optional
         Validated positive weights: the margin (and r*) are measured on the
         polytope scaled by them, ``{task_scale * a : a in P}``; everything
@@ -174,7 +171,7 @@ def evaluate(
     else:
         U, s = np.zeros((0, m, m)), np.zeros((0, min(m, n)))
     axes, radii = principal_axes(U, s)
-    polytopes = zonotope_batch(gens, center, vertices=vertices, svd=(U, s))
+    polytopes = zonotope_batch(gens, center, svd=(U, s))  # vertices: lazily, per state
     if not radius:
         margin = np.full(N, np.nan)
     elif task_scale is not None:

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._batch import ZonotopeBatch
-from ._generators import pairs
+from ._generators import column_norms, pairs
 from ._zonohedron import blocks
 
 __all__ = ["distance_batch"]
@@ -70,7 +70,7 @@ def _box_least_squares(G: NDArray[np.float64], c: NDArray[np.float64]) -> NDArra
         return out
     s = np.where(np.einsum("rmk,rm->rk", G, c) > 0.0, -1.0, 1.0)
     free = np.zeros((R, k), dtype=bool)
-    norms = np.sqrt(np.add.reduce(G * G, axis=1))  # (R, k)
+    norms = column_norms(G)  # (R, k)
     scale = np.add.reduce(norms, axis=1) + np.sqrt(np.add.reduce(c * c, axis=1))
     todo = np.arange(R)
     for _ in range(3 * k + 10):

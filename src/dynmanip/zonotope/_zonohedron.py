@@ -416,10 +416,11 @@ def _plane_polygon(H, members, normal, tol: float) -> NDArray[np.float64]:
     not parallel in space can be parallel within the plane.  Merged
     generators share their group's coefficient.
     """
-    units = H[:, members] / np.sqrt(np.sum(H[:, members] ** 2, axis=0))
+    Hm = H[:, members]
+    units = Hm / column_norms(Hm)
     e1 = units[:, 0]
     e2 = np.cross(normal, e1)  # (e1, e2, normal) right-handed: CCW seen from +normal
-    local = np.stack([e1, e2]) @ H[:, members]
+    local = np.stack([e1, e2]) @ Hm
     reduced, group, orient = merge_parallel(local, tol)
     z = zonogon(reduced[None], column_norms(reduced)[None], np.array([tol]))
     group_signs = zonogon_signs(z)[0]  # (2 p, p)
