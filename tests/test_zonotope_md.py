@@ -486,3 +486,13 @@ def test_task_dimensions_beyond_6_are_refused():
             acceleration_polytope(np.ones((rows, 8)), M, np.ones(8))
         with pytest.raises(ValueError, match="1 to 6 rows"):
             zonotope(np.ones((rows, 8)))
+
+
+@pytest.mark.parametrize("m", [1, 2, 3, 4, 6])
+@pytest.mark.parametrize("k", [0, 1, 7])
+def test_an_empty_stack_is_an_empty_batch(m, k):
+    """Regression: zonotope_batch of N = 0 states raised IndexError when it factored the
+    generators itself (only the kernel, which passed its own SVD, had the empty case)."""
+    z = zonotope_batch(np.zeros((0, m, k)), np.zeros((0, m)))
+    assert len(z) == 0 and z.normals.shape == (0, max_facet_count(m, k), m)
+    assert z.rank.shape == (0,) and z.offsets.shape == (0, max_facet_count(m, k))

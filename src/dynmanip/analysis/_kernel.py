@@ -165,11 +165,8 @@ def evaluate(
     if failure is not None:  # the diagnosis only on failure
         check_terms(terms)  # non-finite terms are named as such
         raise StateError(failure[1], state=failure[0], states=len(gens))
-    N, m, n = gens.shape
-    if N:
-        U, s = _linalg.left_singular(gens)
-    else:
-        U, s = np.zeros((0, m, m)), np.zeros((0, min(m, n)))
+    N = gens.shape[0]
+    U, s = _linalg.left_singular(gens)  # an empty stack gives empty factors
     axes, radii = principal_axes(U, s)
     polytopes = zonotope_batch(gens, center, svd=(U, s))  # vertices: lazily, per state
     if not radius:

@@ -245,7 +245,7 @@ def zonotope_batch(
     scale = np.maximum.reduce(norms, axis=1) if k else np.zeros(N)
     tol = RANK_RTOL * scale
     if svd is None:
-        U, s = _linalg.left_singular(G) if N and k else (np.zeros((N, m, m)), np.zeros((N, 0)))
+        U, s = _linalg.left_singular(G)  # (N, m, m), (N, min(m, k)); empty stacks too
     else:
         U, s = svd[0], svd[1]
     F = max_facet_count(m, k)
