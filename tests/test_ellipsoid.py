@@ -63,3 +63,10 @@ def test_singular_configuration_gives_zero_radius(arm):
     k = kinematic_ellipsoid(t.J)
     assert k.radii[1] == pytest.approx(0.0, abs=1e-12)
     np.testing.assert_allclose(k.radii[0], np.linalg.norm(t.J, 2))
+
+
+def test_a_stack_is_refused_by_name_for_one_ellipsoid():
+    # Regression: a stacked J (N, m, n) ended in "too many values to unpack".
+    J, M = np.ones((2, 2, 3)), np.stack([np.eye(3)] * 2)
+    with pytest.raises(ValueError, match=r"J must have shape \(m, n\) for one ellipsoid"):
+        dynamic_manipulability_ellipsoid(J, M, [1.0, 1.0, 1.0])

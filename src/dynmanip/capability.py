@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_direction, check_torque_limits, check_vector
-from .dynamics import torque_to_acceleration
+from .dynamics import single_torque_to_acceleration
 from .zonotope import MAX_DIM, Zonotope, ZonotopeBatch, distance_batch, zonotope_batch
 
 __all__ = [
@@ -247,9 +247,7 @@ def acceleration_polytope(
     >>> P.offsets.tolist()
     [1.0, 2.0, 1.0, 2.0]
     """
-    JMinv = torque_to_acceleration(J, M)
-    if JMinv.ndim != 2:
-        raise ValueError(f"J must have shape (m, n) for one polytope, got {np.shape(J)}")
+    JMinv = single_torque_to_acceleration(J, M, "polytope")
     m, n = JMinv.shape
     if not 1 <= m <= MAX_DIM:
         raise ValueError(f"J must have 1 to {MAX_DIM} rows (task dimension), got {m}")

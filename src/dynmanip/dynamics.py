@@ -35,6 +35,7 @@ __all__ = [
     "velocity_bias",
     "gravity_bias",
     "torque_to_acceleration",
+    "single_torque_to_acceleration",
     "acceleration_map",
     "velocity_bias_from_map",
     "gravity_bias_from_map",
@@ -321,6 +322,17 @@ def torque_to_acceleration(J: ArrayLike, M: ArrayLike) -> NDArray[np.float64]:
         (e.g. a URDF link without mass or inertia makes it singular).
     """
     return _checked_map(J, M)
+
+
+def single_torque_to_acceleration(J: ArrayLike, M: ArrayLike, what: str) -> NDArray[np.float64]:
+    """:func:`torque_to_acceleration` for one state, ``(m, n)``: a stack is refused by name.
+
+    ``what`` names the one object being built (``"polytope"``, ``"ellipsoid"``).
+    """
+    JMinv = _checked_map(J, M)
+    if JMinv.ndim != 2:
+        raise ValueError(f"J must have shape (m, n) for one {what}, got {np.shape(J)}")
+    return JMinv
 
 
 def velocity_bias(

@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _linalg
 from ._validation import check_matrix, check_square, check_torque_limits, check_vector
 from .capability import checked_polytope_generators
-from .dynamics import torque_to_acceleration
+from .dynamics import single_torque_to_acceleration
 
 __all__ = [
     "Ellipsoid",
@@ -186,7 +186,7 @@ def dynamic_manipulability_ellipsoid(
     >>> e.radii.tolist()
     [2.0, 1.0]
     """
-    JMinv = torque_to_acceleration(J, M)
+    JMinv = single_torque_to_acceleration(J, M, "ellipsoid")
     m, n = JMinv.shape
     lo, hi = check_torque_limits(n, tau_limits, tau_min=tau_min, tau_max=tau_max)
     bias = np.zeros(m) if x_bias is None else check_vector("x_bias", x_bias, m)

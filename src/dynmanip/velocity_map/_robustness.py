@@ -15,7 +15,7 @@ from .._validation import (
     check_vector,
 )
 from ..capability import ACCELERATION_RANGE, AccelerationPolytope, acceleration_polytope
-from ..dynamics import torque_to_acceleration
+from ..dynamics import single_torque_to_acceleration
 from ._actuated import actuated_speed, facet_rates
 from ._hessians import check_hessians, combine
 
@@ -276,7 +276,7 @@ def velocity_robustness(
     >>> rob.stationary_radius, rob.radius(0.5), rob.safe_speed, rob.zero_speed
     (1.0, 0.75, 0.7071067811865476, 1.0)
     """
-    JMinv = torque_to_acceleration(J, M)
+    JMinv = single_torque_to_acceleration(J, M, "velocity robustness")
     m, n = JMinv.shape
     H = check_hessians(H)
     if H.shape != (m, n, n):
