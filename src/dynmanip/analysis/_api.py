@@ -273,7 +273,23 @@ def analyze_terms_batch(
     d = None if direction is None else check_direction("direction", direction, m)
     units = RadiusUnits(check_task_scale(task_scale, m), None)
     act = _check_actuators(actuators, n)
-    return _batch(stack, lo, hi, d, robot, facets, polytopes, act, units)
+    parts = _stacks(stack, lo, hi, d, robot, facets, polytopes, act, units)
+    return BatchAnalysis.concatenate(parts)
+
+
+def _stacks(terms: BatchTerms, *args) -> list[BatchAnalysis]:
+    """:func:`_batch` of ``terms`` in stacks of at most :data:`KERNEL_STATES` (the kernel's
+    work arrays stay in cache: about 10 % faster), errors naming the state by its row."""
+    N = len(terms)
+    if N <= KERNEL_STATES:
+        return [_batch(terms, *args)]
+    parts = []
+    for start in range(0, N, KERNEL_STATES):
+        try:
+            parts.append(_batch(terms[start : start + KERNEL_STATES], *args))
+        except StateError as exc:
+            raise exc.shifted(start, N) from None
+    return parts
 
 
 def _batch(
@@ -287,17 +303,6 @@ def _batch(
     act=None,
     units: RadiusUnits = _EUCLIDEAN,
 ) -> BatchAnalysis:
-    N = len(terms)
-    if N > KERNEL_STATES:  # the kernel's work arrays stay in cache: about 10 % faster
-        parts = []
-        for start in range(0, N, KERNEL_STATES):
-            stack = terms[start : start + KERNEL_STATES]
-            try:
-                part = _batch(stack, lo, hi, d, robot, facets, polytopes, act, units)
-            except StateError as exc:
-                raise exc.shifted(start, N) from None
-            parts.append(part)
-        return BatchAnalysis.concatenate(parts)
     r, a = _evaluate(terms, lo, hi, d, act, units)
     P = r.polytopes
     shape = a.over_speed.shape
@@ -357,22 +362,30 @@ def iter_analyze_batch(
     result : BatchAnalysis
     """
     Q, QD = check_states(robot.n, Q, QD)
+    for start, parts in _chunks(robot, Q, QD, direction, chunk_size, facets, polytopes):
+        if len(Q):  # no states, no chunk (the options are checked all the same)
+            yield start, BatchAnalysis.concatenate(parts)
+
+
+def _chunks(robot, Q, QD, direction, chunk_size, facets, polytopes):
+    """``(start, parts)`` for consecutive chunks of validated states ``Q, QD``: the kernel
+    stacks (:func:`_stacks`) of each, not yet joined.  N = 0 gives one empty chunk."""
     chunk_size = check_count(
         "chunk_size", chunk_size, maximum=MAX_CHUNK_SIZE, why="larger chunks are no faster"
     )
     d = None if direction is None else check_direction("direction", direction, robot.m)
     lo, hi = torque_limits(robot)
-    units = radius_units(robot)
-    act = actuators_of(robot)
+    args = (lo, hi, d, robot.name, facets, polytopes, actuators_of(robot), radius_units(robot))
+    N = Q.shape[0]
     chunk_size = min(chunk_size, states_per_call(robot.m, robot.n))  # many joints: many facets
-    for start in range(0, Q.shape[0], chunk_size):
-        stop = min(start + chunk_size, Q.shape[0])
+    for start in range(0, max(N, 1), chunk_size):
+        stop = min(start + chunk_size, N)
         terms = robot.batch_terms(Q[start:stop], QD[start:stop], check_input=False)
         try:
-            part = _batch(terms, lo, hi, d, robot.name, facets, polytopes, act, units)
+            parts = _stacks(terms, *args)
         except StateError as exc:  # name the state by its row of Q, not of the chunk
-            raise exc.shifted(start, Q.shape[0]) from None
-        yield start, part
+            raise exc.shifted(start, N) from None
+        yield start, parts
 
 
 def analyze_batch(
@@ -423,18 +436,9 @@ def analyze_batch(
     [[1.072, 3.697], [0.0, 0.0]]
     """
     Q, QD = check_states(robot.n, Q, QD)
-    parts = []
-    for _, part in iter_analyze_batch(
-        robot, Q, QD, direction=direction, chunk_size=chunk_size, facets=facets,
-        polytopes=polytopes,
-    ):  # fmt: skip
-        parts.append(part)
-        if progress is not None:
-            progress(len(part))
-    if not parts:  # N = 0
-        d = None if direction is None else check_direction("direction", direction, robot.m)
-        terms = robot.batch_terms(Q, QD)
-        lo, hi = torque_limits(robot)
-        act, units = actuators_of(robot), radius_units(robot)
-        return _batch(terms, lo, hi, d, robot.name, facets, polytopes, act, units)
+    parts = []  # every kernel stack, joined once at the end
+    for _, chunk in _chunks(robot, Q, QD, direction, chunk_size, facets, polytopes):
+        parts += chunk
+        if progress is not None and len(Q):
+            progress(sum(len(part) for part in chunk))
     return BatchAnalysis.concatenate(parts)
