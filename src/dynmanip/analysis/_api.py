@@ -105,6 +105,17 @@ def _evaluate(
     return result, a
 
 
+def _user_terms(terms, tau_min, tau_max, direction, actuators, task_scale):
+    """The analysis inputs a user gave as arrays, checked: ``(stack, lo, hi, d, act, units)``."""
+    stack = _as_terms(terms)
+    n = stack.M.shape[-1]
+    m = stack.J.shape[-2] if stack.J.ndim == 3 else 0
+    lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
+    d = None if direction is None else check_direction("direction", direction, m)
+    units = RadiusUnits(check_task_scale(task_scale, m), None)
+    return stack, lo, hi, d, _check_actuators(actuators, n), units
+
+
 def _check_actuators(actuators, n: int) -> ActuatorModel | None:
     if actuators is None:
         return None
@@ -189,12 +200,10 @@ def analyze_terms(
         Torque-speed lines, friction and speed limits (:mod:`dynmanip.actuators`),
         applied at ``terms.qd``; ideal actuators by default.
     """
-    stack = _as_terms(terms)
-    n, m = stack.M.shape[-1], stack.J.shape[-2] if stack.J.ndim == 3 else 0
-    lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
-    d = None if direction is None else check_direction("direction", direction, m)
-    units = RadiusUnits(check_task_scale(task_scale, m), None)
-    result, a = _evaluate(stack, lo, hi, d, _check_actuators(actuators, n), units)
+    stack, lo, hi, d, act, units = _user_terms(
+        terms, tau_min, tau_max, direction, actuators, task_scale
+    )
+    result, a = _evaluate(stack, lo, hi, d, act, units)
     return _single(result, stack[0], robot, d, a, units, tuple(task_axes))
 
 
@@ -266,13 +275,9 @@ def analyze_terms_batch(
     actuators : ActuatorModel, optional
         Applied at ``terms.qd``; ideal actuators by default.
     """
-    stack = _as_terms(terms)
-    n = stack.M.shape[-1]
-    m = stack.J.shape[-2] if stack.J.ndim == 3 else 0
-    lo, hi = check_torque_limits(n, tau_min=tau_min, tau_max=tau_max)
-    d = None if direction is None else check_direction("direction", direction, m)
-    units = RadiusUnits(check_task_scale(task_scale, m), None)
-    act = _check_actuators(actuators, n)
+    stack, lo, hi, d, act, units = _user_terms(
+        terms, tau_min, tau_max, direction, actuators, task_scale
+    )
     parts = _stacks(stack, lo, hi, d, robot, facets, polytopes, act, units)
     return BatchAnalysis.concatenate(parts)
 
