@@ -163,9 +163,6 @@ class _RandomSteps:
         self.decay = 0.05 ** (lam / max(budget, 1))
         self.restarts = 0
 
-    def restart(self, z) -> None:
-        """A new curriculum stage starts from ``z`` (the step keeps decaying)."""
-
     def ask(self, best_z) -> list[NDArray[np.float64]]:
         return [best_z + self.step * self.rng.standard_normal(best_z.size) for _ in range(self.lam)]
 
@@ -181,14 +178,17 @@ class _RestartingCMAES:
     """CMA-ES restarted around the best point with half the initial step when it stalls
     (``patience`` generations without improving its own best, or its step below sigma / 20)."""
 
-    def __init__(self, z0, sigma: float, lam: int, rng, patience: int) -> None:
+    def __init__(
+        self, z0, sigma: float, lam: int, rng, patience: int, run_best: float = math.inf
+    ) -> None:
         self.sigma0, self.lam, self.rng, self.patience = sigma, lam, rng, patience
         self.restarts = 0
         self.restart(z0)
+        self.run_best = run_best  # the cost to beat: the stage's starting point's
 
-    def restart(self, z, sigma: float | None = None, run_best: float = math.inf) -> None:
+    def restart(self, z, sigma: float | None = None) -> None:
         self.es = CMAES(z, self.sigma0 if sigma is None else sigma, self.lam, self.rng)
-        self.run_best, self.stall = run_best, 0
+        self.run_best, self.stall = math.inf, 0
 
     def ask(self, best_z) -> list[NDArray[np.float64]]:
         return self.es.ask()
@@ -424,9 +424,11 @@ class _Continuation:
 
     def _offer(self, z, cost: float, ok: bool) -> None:
         """Keep ``z`` as the result if it beats the best at the task's payload so far (a
-        success beats a failure; then the lower cost wins)."""
+        success beats a failure; then the lower cost wins), and count the first success."""
         if (ok and not self.final_ok) or (ok == self.final_ok and cost <= self.final_cost):
             self.final_z, self.final_cost, self.final_ok = z, cost, ok
+        if ok and self.first_success is None:
+            self.first_success = self.evals
 
     def _stage(self, task, z_start, final, bar, callback):
         """Search one payload from ``z_start``; returns the best (z, cost, success)."""
@@ -436,14 +438,13 @@ class _Continuation:
         best_cost, best_ok = float(c[0]), bool(ok[0])
         if final:
             self._offer(best_z, best_cost, best_ok)
-        if final and best_ok and self.first_success is None:
-            self.first_success = self.evals
         if best_ok and not final:
             return best_z, best_cost, best_ok
         spent = 0
         if self.method == "cmaes":
-            stepper = _RestartingCMAES(best_z, self.sigma0, self.lam, self.rng, self.patience)
-            stepper.run_best = best_cost
+            stepper = _RestartingCMAES(
+                best_z, self.sigma0, self.lam, self.rng, self.patience, run_best=best_cost
+            )
         else:
             stepper = _RandomSteps(self.sigma0, self.lam, self.budget, self.rng)
         since_best = 0
@@ -468,8 +469,6 @@ class _Continuation:
                 since_best = 0
                 if final:
                     self._offer(best_z, best_cost, best_ok)
-                if final and best_ok and self.first_success is None:
-                    self.first_success = self.evals
             stepper.tell(raw, zs, costs, best_z)
             self.history.append(best_cost)
             self.payloads.append(task.robot.payload)

@@ -222,6 +222,18 @@ def lift_success(traj: Trajectory, task: LiftTask) -> SuccessReport:
     return SuccessReport(bool(ok[0]), float(max_e[0]), float(max_v[0]), time_upright)
 
 
+def _hold_distance(q, qd, task: LiftTask) -> NDArray[np.float64]:
+    """Squared distance from holding upright at each sample, in units of the tolerances.
+
+    ``q``, ``qd`` (p, k, n) -> (p, k): ``sum (wrap(q - q_goal) / angle_tol)^2 +
+    sum (qd / speed_tol)^2``.
+    """
+    e = wrap_angle(q - task.q_goal)
+    h = np.sum((e / task.angle_tol) ** 2, axis=2)
+    h += np.sum((qd / task.speed_tol) ** 2, axis=2)
+    return h
+
+
 def cost_batch(
     t: NDArray[np.float64],
     q: NDArray[np.float64],
@@ -239,9 +251,7 @@ def cost_batch(
     u_down = robot.potential_energy(task.q_start)
     deficit = (u_up - potential) / (u_up - u_down)
     window = _hold_window(t, task)
-    e = wrap_angle(q[:, window] - task.q_goal)
-    h = np.sum((e / task.angle_tol) ** 2, axis=2)
-    h += np.sum((qd[:, window] / task.speed_tol) ** 2, axis=2)
+    h = _hold_distance(q[:, window], qd[:, window], task)
     # Later samples weigh more (weight proportional to t): where the arm is at the end
     # matters more than how it got there, so a back-swing costs little and a partial
     # lift that stalls costs a lot.
@@ -250,10 +260,7 @@ def cost_batch(
         cost = deficit @ w + task.peak_weight * deficit.min(axis=1)
         cost += task.hold_weight * np.log1p(h).mean(axis=1)
         if task.approach_weight:
-            e_all = wrap_angle(q - task.q_goal)
-            h_all = np.sum((e_all / task.angle_tol) ** 2, axis=2)
-            h_all += np.sum((qd / task.speed_tol) ** 2, axis=2)
-            cost += task.approach_weight * np.log1p(h_all).min(axis=1)
+            cost += task.approach_weight * np.log1p(_hold_distance(q, qd, task)).min(axis=1)
         if task.time_weight:
             # The faster lift is the better one: the time from which the arm stays upright
             # (the episode's end for one that does not get there), as a share of the episode.
