@@ -69,17 +69,23 @@ def parse_vector(text: str, name: str | None = "vector", *, finite: bool = True)
     return np.array(values, dtype=float)
 
 
-def vector_arg(name: str, *, finite: bool = True):
-    """An argparse ``type=`` that parses a vector and names the option on error."""
+def _arg_type(name: str, parse, errors):
+    """An argparse ``type=`` calling ``parse(text)``; its ``errors`` become argparse's, which
+    prefix "argument NAME:" (the function's ``__name__``, the option)."""
 
-    def convert(text: str) -> np.ndarray:
+    def convert(text: str):
         try:
-            return parse_vector(text, None, finite=finite)  # argparse prefixes "argument NAME:"
-        except CLIError as exc:
+            return parse(text)
+        except errors as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 
     convert.__name__ = name  # argparse shows this name in its messages
     return convert
+
+
+def vector_arg(name: str, *, finite: bool = True):
+    """An argparse ``type=`` that parses a vector and names the option on error."""
+    return _arg_type(name, lambda text: parse_vector(text, None, finite=finite), CLIError)
 
 
 def number_arg(name: str):
@@ -90,28 +96,14 @@ def number_arg(name: str):
     """
     from .._grammar import parse_number
 
-    def convert(text: str) -> float:
-        try:
-            return parse_number(text, finite=False)
-        except ValueError as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from None
-
-    convert.__name__ = name
-    return convert
+    return _arg_type(name, lambda text: parse_number(text, finite=False), ValueError)
 
 
 def count_arg(name: str):
     """An argparse ``type=`` for a whole number (``800``, ``-1``, ``1e6``; not ``1_0``, ``2.5``)."""
     from .._grammar import parse_count
 
-    def convert(text: str) -> int:
-        try:
-            return parse_count(text)
-        except ValueError as exc:
-            raise argparse.ArgumentTypeError(str(exc)) from None
-
-    convert.__name__ = name
-    return convert
+    return _arg_type(name, parse_count, ValueError)
 
 
 def option_names(parser: argparse.ArgumentParser, **aliases: str) -> dict[str, str]:
