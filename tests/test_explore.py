@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import dynmanip as dm
+from _viser import CAMERA_MESSAGE
 from dynmanip.cli import main
 from dynmanip.explore import (
     DECIMALS,
@@ -386,23 +387,11 @@ def test_garbage_frames_keep_the_connection_and_are_logged(caplog):
     assert np.all(lines[..., 2] == np.float32(-0.01)) and not np.any(np.all(lines == 0, axis=-1))
     app = ExplorerApp(Explorer(dm.chiacchio3()), host="127.0.0.1", port=0)
     uuid = app._qd[0]._impl.uuid
-    camera = {
-        "type": "ViewerCameraMessage",
-        "wxyz": (1.0, 0.0, 0.0, 0.0),
-        "position": (0.0, 0.0, 5.0),
-        "fov": 0.5,
-        "near": 0.01,
-        "far": 100.0,
-        "image_height": 600,
-        "image_width": 800,
-        "look_at": (0.0, 0.0, 0.0),
-        "up_direction": (0.0, 1.0, 0.0),
-    }
     try:
         with caplog.at_level(logging.WARNING, logger="dynmanip.explore"):
             url = f"ws://127.0.0.1:{app.port}"
             with connect(url, subprotocols=[f"viser-v{viser.__version__}"]) as ws:
-                ws.send(msgspec.msgpack.encode(camera))
+                ws.send(msgspec.msgpack.encode(CAMERA_MESSAGE))
                 for garbage in (
                     b"\x92\xc1",
                     "text",

@@ -48,6 +48,7 @@ import numpy as np
 import pytest
 
 import dynmanip as dm
+from _viser import CAMERA_MESSAGE
 from dynmanip.studies.paper import CASE_A_Q
 
 CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser")) if p), None)
@@ -460,21 +461,9 @@ def test_garbage_websocket_messages_are_ignored_and_logged(serve, browser):
         msgspec.msgpack.encode([1, 2, 3]),  # msgpack, not a mapping
     ]
     protocol = [f"viser-v{viser.__version__}"]
-    camera = {
-        "type": "ViewerCameraMessage",
-        "wxyz": (1.0, 0.0, 0.0, 0.0),
-        "position": (0.0, 0.0, 5.0),
-        "fov": 0.5,
-        "near": 0.01,
-        "far": 100.0,
-        "image_height": 600,
-        "image_width": 800,
-        "look_at": (0.0, 0.0, 0.0),
-        "up_direction": (0.0, 1.0, 0.0),
-    }
     with connect(f"ws://127.0.0.1:{s.port}", subprotocols=protocol) as ws:
         assert _drain(ws, 2.0) > 0  # the scene, as a page gets it
-        ws.send(msgspec.msgpack.encode(camera))  # viser counts a client from its first camera
+        ws.send(msgspec.msgpack.encode(CAMERA_MESSAGE))  # viser counts a client from it
         for g in garbage:
             ws.send(g)
         time.sleep(0.5)
