@@ -3,8 +3,10 @@
 analyze() checks its input once and runs the capability kernel
 (dynmanip.analysis._kernel.evaluate) on a stack of one state; analyze_batch()
 runs the same kernel on chunks.  These tests hold the kernel to the public
-functions it composes -- with exact equality, because it calls the same
-arithmetic -- and check what the boundary rejects and how it says so.
+functions it composes and check what the boundary rejects and how it says so.
+The numpy kernel (``evaluate_general``, every task) calls the same arithmetic,
+so it must agree exactly; the compiled common case of 3-D tasks
+(``dynmanip.analysis._compiled``) must agree to round-off.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from dynmanip.dynamics import dynamics_terms, gravity_bias, velocity_bias
 from dynmanip.ellipsoid import dynamic_manipulability_ellipsoid, kinematic_ellipsoid
 from dynmanip.robot import RobotModel, chiacchio3, load_robot, planar_chain
 
+kernel = importlib.import_module("dynmanip.analysis._kernel")
 linalg = importlib.import_module("dynmanip._linalg")
 validation = importlib.import_module("dynmanip._validation")
 
@@ -52,16 +55,39 @@ def _states(robot, count, seed):
     return out + [(np.zeros(robot.n), np.zeros(robot.n))]  # a singular posture at rest
 
 
-def _same_ellipsoid(a, b, center_ulps=0):
+def _same(actual, desired, exact, name="", scale=None):
+    """Equal, or (``exact`` False) equal to round-off: 1e-12 of ``scale`` (default the largest
+    entry); facet normals of nearly parallel generators carry 1e-16 / sin of their angle."""
+    if exact:
+        np.testing.assert_array_equal(actual, desired, err_msg=name)
+        return
+    desired = np.asarray(desired)
+    scale = max(1.0, float(np.abs(desired).max(initial=0.0))) if scale is None else scale
+    np.testing.assert_allclose(actual, desired, rtol=0, atol=1e-12 * scale, err_msg=name)
+
+
+def _same_ellipsoid(a, b, exact, center_ulps=0):
     for name in ("axes", "radii"):
-        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+        _same(getattr(a, name), getattr(b, name), exact, name)
     scale = max(1.0, np.abs(b.center).max())
-    np.testing.assert_allclose(a.center, b.center, rtol=0, atol=center_ulps * 2.3e-16 * scale)
+    tol = center_ulps * 2.3e-16 * scale if exact else 1e-12 * scale
+    np.testing.assert_allclose(a.center, b.center, rtol=0, atol=tol)
+
+
+@pytest.fixture(params=["compiled", "numpy"])
+def which_kernel(request, monkeypatch):
+    """Run with the compiled common case (where it applies), or with the numpy kernel only."""
+    if request.param == "numpy":
+        monkeypatch.setattr(kernel, "compiled_kernel", lambda: None)
+    elif kernel.compiled_kernel() is None:
+        pytest.skip("numba is not importable here: the numpy kernel runs every state")
+    return request.param
 
 
 @pytest.mark.parametrize("name", ["chiacchio3", "panda", "panda-asym", "planar5-asym", "one-joint"])
-def test_analyze_equals_the_public_building_blocks(robots, name):
+def test_analyze_equals_the_public_building_blocks(robots, name, which_kernel):
     robot = robots[name]
+    exact = which_kernel == "numpy" or robot.m != 3  # the compiled case is for 3-D tasks
     lo, hi = robot.tau_min, robot.tau_max
     for q, qd in _states(robot, 12, seed=len(name)):
         a = analyze(robot, q, qd)
@@ -70,25 +96,29 @@ def test_analyze_equals_the_public_building_blocks(robots, name):
             np.testing.assert_array_equal(getattr(a.terms, field), getattr(t, field))
         x_vel = velocity_bias(t.J, t.M, t.C, t.jdot_qdot)
         x_grav = gravity_bias(t.J, t.M, t.G)
-        np.testing.assert_array_equal(a.x_vel, x_vel)
-        np.testing.assert_array_equal(a.x_grav, x_grav)
-        np.testing.assert_array_equal(a.x_bias, x_vel + x_grav)
+        _same(a.x_vel, x_vel, exact, "x_vel")
+        _same(a.x_grav, x_grav, exact, "x_grav")
+        _same(a.x_bias, x_vel + x_grav, exact, "x_bias")
         P = acceleration_polytope(t.J, t.M, tau_min=lo, tau_max=hi, x_bias=x_vel + x_grav)
         assert type(a.polytope) is type(P) and a.polytope.rank == P.rank
-        for field in ("center", "generators", "vertices", "normals", "offsets"):
-            np.testing.assert_array_equal(getattr(a.polytope, field), getattr(P, field))
+        for field in ("center", "generators", "vertices", "normals"):
+            _same(getattr(a.polytope, field), getattr(P, field), exact, field)
+        _same(a.polytope.offsets, P.offsets, exact, "offsets", scale=np.abs(P.offsets).max())
         assert [f.tolist() for f in a.polytope.faces] == [f.tolist() for f in P.faces]
         ell = dict(tau_min=lo, tau_max=hi)
         _same_ellipsoid(
-            a.ellipsoid, dynamic_manipulability_ellipsoid(t.J, t.M, **ell, x_bias=x_vel + x_grav)
+            a.ellipsoid,
+            dynamic_manipulability_ellipsoid(t.J, t.M, **ell, x_bias=x_vel + x_grav),
+            exact,
         )
         # analyze() moves the centre back by x_vel instead of building it again from x_grav
         _same_ellipsoid(
             a.ellipsoid_gravity_only,
             dynamic_manipulability_ellipsoid(t.J, t.M, **ell, x_bias=x_grav),
+            exact,
             center_ulps=4,
         )
-        _same_ellipsoid(a.kinematic_ellipsoid, kinematic_ellipsoid(t.J))
+        _same_ellipsoid(a.kinematic_ellipsoid, kinematic_ellipsoid(t.J), True)
         # outside the polytope the kernel's distance is in closed form, signed_margin's a
         # bounded least-squares solve: equal to round-off
         scale = max(1.0, abs(a.margin))

@@ -25,12 +25,16 @@ thousands.  The steps, each a call into the module that owns the formula:
 
 from __future__ import annotations
 
+import functools
+import os
+from types import ModuleType
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .. import _linalg
+from .._records import build
 from .._validation import StateError, check_mass_matrix
 from ..capability import (
     directional_batch,
@@ -49,7 +53,15 @@ from ..dynamics import (
 from ..ellipsoid import principal_axes
 from ..zonotope import ZonotopeBatch, max_facet_count, zonotope_batch
 
-__all__ = ["FACET_BUDGET", "KERNEL_STATES", "Evaluation", "evaluate", "states_per_call"]
+__all__ = [
+    "FACET_BUDGET",
+    "KERNEL_STATES",
+    "Evaluation",
+    "compiled_kernel",
+    "evaluate",
+    "evaluate_general",
+    "states_per_call",
+]
 
 FACET_BUDGET = 1 << 24
 """Facet values (normals and offsets) one :func:`evaluate` call holds at most: 128 MB.
@@ -103,6 +115,26 @@ class Evaluation(NamedTuple):
     directional: NDArray[np.float64] | None
 
 
+def evaluate_general(
+    terms: BatchTerms,
+    tau_min: NDArray[np.float64],
+    tau_max: NDArray[np.float64],
+    direction: NDArray[np.float64] | None = None,
+    *,
+    task_scale: NDArray[np.float64] | None = None,
+    radius: bool = True,
+    tau_friction: NDArray[np.float64] | None = None,
+) -> Evaluation:
+    """The capability analysis of a stack of states from their dynamics terms, in numpy.
+
+    Every case, degenerate ones included; :func:`evaluate` hands it the states
+    the compiled common case does not cover.  Parameters and result as
+    :func:`evaluate`.
+    """
+    check_term_shapes(terms)
+    return _general(terms, tau_min, tau_max, direction, task_scale, radius, tau_friction)
+
+
 def evaluate(
     terms: BatchTerms,
     tau_min: NDArray[np.float64],
@@ -144,6 +176,16 @@ def evaluate(
         matrix that is not symmetric positive definite.
     """
     check_term_shapes(terms)
+    N, m, n = terms.J.shape
+    compiled = (
+        compiled_kernel() if m == 3 and n >= 3 and N and radius and task_scale is None else None
+    )
+    if compiled is None:
+        return _general(terms, tau_min, tau_max, direction, task_scale, radius, tau_friction)
+    return _generic_first(compiled, terms, tau_min, tau_max, direction, tau_friction)
+
+
+def _general(terms, tau_min, tau_max, direction, task_scale, radius, tau_friction) -> Evaluation:
     try:
         check_mass_matrix(terms.M)
     except ValueError:
@@ -192,3 +234,84 @@ def evaluate(
         margin=margin,
         directional=directional,
     )
+
+
+@functools.lru_cache(maxsize=1)
+def compiled_kernel() -> ModuleType | None:
+    """The compiled common case (:mod:`._compiled`), or None without it.
+
+    None when numba cannot be imported, or when the environment variable
+    ``DYNMANIP_COMPILED`` is ``0`` (read once per process): then every state
+    runs through :func:`evaluate_general`, with the same results to round-off.
+    """
+    if os.environ.get("DYNMANIP_COMPILED", "1").strip() == "0":
+        return None
+    try:
+        from . import _compiled
+    except ImportError:  # pragma: no cover - numba missing or unusable on this platform
+        return None
+    return _compiled
+
+
+def _generic_first(compiled, terms, tau_min, tau_max, direction, tau_friction) -> Evaluation:
+    """:func:`evaluate` of a 3-D task: the compiled case, the other states in numpy."""
+    fast = compiled.evaluate_generic(
+        terms.M, terms.J, terms.C, terms.G, terms.jdot_qdot, tau_min, tau_max, tau_friction
+    )
+    other = np.flatnonzero(fast.flag) if fast.other else None
+    if other is not None and np.logical_or.reduce(fast.flag[other] <= 3):
+        # A state the general kernel may refuse: it names the input, by its index in this stack.
+        return _general(terms, tau_min, tau_max, direction, None, True, tau_friction)
+    polytopes = build(
+        ZonotopeBatch,
+        center=fast.center,
+        generators=fast.generators,
+        normals=fast.normals,
+        offsets=fast.offsets,
+        facet_count=fast.count,
+        rank=fast.rank,
+        generic=fast.generic,
+        tolerance=fast.tolerance,
+        vertices=None,
+        faces=None,
+        edges=fast.edges,
+    )
+    x = (fast.x_vel, fast.x_grav, fast.x_bias, fast.x_fric)
+    axes, radii, margin = fast.axes, fast.radii, fast.margin
+    if other is not None:  # degenerate polytopes, or zero acceleration outside: in numpy
+        rest = _general(
+            _rows(terms, other),
+            tau_min if tau_min.ndim == 1 else tau_min[other],
+            tau_max if tau_max.ndim == 1 else tau_max[other],
+            None,
+            None,
+            True,
+            None if tau_friction is None else tau_friction[other],
+        )
+        for mine, theirs in zip(x, (rest.x_vel, rest.x_grav, rest.x_bias, rest.x_fric)):
+            mine[other] = theirs
+        axes[other], radii[other], margin[other] = (
+            rest.ellipsoid_axes,
+            rest.ellipsoid_radii,
+            rest.margin,
+        )
+        for name in _SCATTERED:
+            getattr(polytopes, name)[other] = getattr(rest.polytopes, name)
+    directional = None
+    if direction is not None:
+        directional = directional_batch(
+            polytopes.normals, polytopes.offsets, polytopes.tolerance, direction
+        )
+    return Evaluation(*x, polytopes, axes, radii, margin, directional)
+
+
+_SCATTERED = (
+    "center", "generators", "normals", "offsets", "facet_count", "rank", "generic", "tolerance",
+    "edges",
+)  # fmt: skip
+"""The :class:`ZonotopeBatch` arrays of the states the general kernel computed."""
+
+
+def _rows(terms: BatchTerms, rows: NDArray[np.intp]) -> BatchTerms:
+    """The states ``rows`` of a stack."""
+    return terms.replace(**{f: getattr(terms, f)[rows] for f in terms.__dataclass_fields__})
