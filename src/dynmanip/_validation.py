@@ -93,6 +93,8 @@ def as_real_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
     input loses its imaginary part with only a warning: neither is what a
     caller who passed them meant.
     """
+    if type(value) is np.ndarray and value.dtype == np.float64:  # the common case, cheaply
+        return value.copy()
     try:
         arr = np.asarray(value)
     except (TypeError, ValueError) as exc:  # ragged nested sequences

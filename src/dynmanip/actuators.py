@@ -219,7 +219,7 @@ class ActuatorModel:
         QD = self._qd(qd)
         if not self.has_speed_limits:
             return np.zeros(QD.shape, dtype=bool)
-        return np.abs(QD) > self.qd_limits
+        return np.greater(np.abs(QD), self.qd_limits)
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, ActuatorModel):

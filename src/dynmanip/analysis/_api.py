@@ -7,6 +7,7 @@ polytope's vertices and the kinematic ellipsoid), ``analyze_batch`` chunks of
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator, Sequence
 from typing import NamedTuple
 
@@ -29,6 +30,7 @@ from ..dynamics import BatchTerms, DynamicsTerms
 from ..ellipsoid import Ellipsoid
 from ..robot import (
     RadiusUnits,
+    Robot,
     actuators_of,
     check_task_scale,
     radius_units,
@@ -90,7 +92,13 @@ _EUCLIDEAN = RadiusUnits(None, None)
 
 
 def _evaluate(
-    terms: BatchTerms, lo, hi, d, act: ActuatorModel | None, units: RadiusUnits = _EUCLIDEAN
+    terms: BatchTerms,
+    lo,
+    hi,
+    d,
+    act: ActuatorModel | None,
+    units: RadiusUnits = _EUCLIDEAN,
+    shapes_checked: bool = False,
 ):
     a = _actuation(act, terms.qd, lo, hi)
     result = evaluate(
@@ -101,6 +109,7 @@ def _evaluate(
         tau_friction=a.tau_friction,
         task_scale=units.scale,
         radius=units.undefined is None,
+        shapes_checked=shapes_checked,
     )
     return result, a
 
@@ -135,13 +144,14 @@ def _single(
 ) -> CapabilityAnalysis:
     """Row 0 of an evaluation as a :class:`CapabilityAnalysis`."""
     over = a.over_speed[0]
+    over_speed = bool(over.any())
     P = result.polytopes.item(0, AccelerationPolytope)
     axes, radii = result.ellipsoid_axes[0], result.ellipsoid_radii[0]
     x_vel = result.x_vel[0]
     directional = None
     if result.directional is not None:
         t = float(result.directional[0])
-        directional = build(DirectionalCapability, direction=d, max=None if np.isnan(t) else t)
+        directional = build(DirectionalCapability, direction=d, max=None if math.isnan(t) else t)
     margin = float(result.margin[0])
     return build(
         CapabilityAnalysis,
@@ -155,7 +165,7 @@ def _single(
         # centred like the polytope without the velocity bias: x_grav + J M^-1 (lo + hi) / 2
         ellipsoid_gravity_only=build(Ellipsoid, center=P.center - x_vel, axes=axes, radii=radii),
         # = acceleration_radius(polytope); + 0.0: no -0.0; NaN (undefined) stays NaN
-        radius=margin if np.isnan(margin) else max(0.0, margin) + 0.0,
+        radius=margin if math.isnan(margin) else max(0.0, margin) + 0.0,
         margin=margin,
         directional=directional,
         task_axes=tuple(task_axes),
@@ -164,8 +174,8 @@ def _single(
         tau_min=(a.tau_min if a.tau_min.ndim == 1 else a.tau_min[0]).copy(),
         tau_max=(a.tau_max if a.tau_max.ndim == 1 else a.tau_max[0]).copy(),
         x_fric=result.x_fric[0],
-        qd_within_limits=not over.any(),
-        over_speed_joints=tuple(int(j) for j in np.flatnonzero(over)) if over.any() else (),
+        qd_within_limits=not over_speed,
+        over_speed_joints=tuple(int(j) for j in np.flatnonzero(over)) if over_speed else (),
     )
 
 
@@ -239,7 +249,8 @@ def analyze(
     lo, hi = torque_limits(robot)
     units = radius_units(robot)
     terms = robot.batch_terms(q[None], qd[None], check_input=False)
-    result, a = _evaluate(terms, lo, hi, d, actuators_of(robot), units)
+    own = isinstance(robot, Robot)  # the adapter's terms have their shapes by construction
+    result, a = _evaluate(terms, lo, hi, d, actuators_of(robot), units, own)
     return _single(result, terms[0], robot.name, d, a, units, robot.task_axes)
 
 

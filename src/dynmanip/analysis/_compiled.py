@@ -257,9 +257,13 @@ def _in_range(gens, center) -> bool:
 @_jit
 def _evaluate(
     M, J, C, G, jdq, tau_min, tau_max, friction, has_friction,
-    JMinv, x_vel, x_grav, x_fric, x_bias, gens, center, s,
-    axes, edges, normals, offsets, count, rank, generic, tolerance, margin, flag,
+    vectors, maps, axes, normals, offsets, whole, generic, scalars,
 ):  # fmt: skip
+    # the output blocks, in the layout of Generic
+    x_vel, x_grav, x_fric, x_bias = vectors[:, 0], vectors[:, 1], vectors[:, 2], vectors[:, 3]
+    center, s, gens, edges = vectors[:, 4], vectors[:, 5], maps[:, 0], maps[:, 1]
+    count, rank, flag = whole[:, 0], whole[:, 1], whole[:, 2]
+    tolerance, margin = scalars[:, 0], scalars[:, 1]
     N, n = M.shape[0], M.shape[1]
     L = np.empty((n, n))
     work = np.empty(n)
@@ -267,6 +271,7 @@ def _evaluate(
     V = np.empty((3, 3))
     lengths = np.empty(n)
     U = np.empty((3, 3))
+    JMinv = np.empty((3, n))
     half, mid = np.empty(n), np.empty(n)
     per_state = tau_min.shape[0] > 1  # limits (and friction) of each state, or one row for all
     other = 0
@@ -280,11 +285,11 @@ def _evaluate(
             flag[i] = code
             other += 1
             continue
-        _map_rows(L, J[i], work, JMinv[i])
+        _map_rows(L, J[i], work, JMinv)
         for r in range(3):
             cq = gq = fq = mq = 0.0
             for a in range(n):
-                w = JMinv[i, r, a]
+                w = JMinv[r, a]
                 cq += w * C[i, a]
                 gq += w * G[i, a]
                 fq += w * friction[i if has_friction else 0, a]
@@ -328,8 +333,19 @@ def _plain(a: NDArray[np.float64]) -> NDArray[np.float64]:
     return np.array(a, dtype=np.float64, order="C")
 
 
+def _frozen(a: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``a`` as a read-only C-contiguous float64 array: a robot's own limits as they are
+    (read-only already), anything else through a read-only view (or copy)."""
+    flags = a.flags
+    if flags.c_contiguous and not flags.writeable and a.dtype == np.float64:
+        return a
+    frozen = np.ascontiguousarray(a, dtype=np.float64).view()
+    frozen.flags.writeable = False
+    return frozen
+
+
 class _Zeros(dict):
-    """One read-only row of n zeros per n: the friction of ideal actuators."""
+    """One row of n zeros per n: the friction of ideal actuators (the loop only reads it)."""
 
     def __missing__(self, n: int) -> NDArray[np.float64]:
         zeros = np.zeros((1, n))
@@ -344,32 +360,35 @@ class Generic:
     """What :func:`evaluate_generic` computed for a stack.
 
     Rows with ``flag != 0`` (:data:`FLAGS`) are void; ``other`` counts them.
-    ``axes`` and ``radii`` are the ellipsoid's (:func:`dynmanip.ellipsoid.principal_axes`),
-    ``count``, ``rank`` and ``generic`` those of each polytope, ``edges`` its canonically oriented
-    generators (:class:`~dynmanip.zonotope.ZonotopeBatch`).
+    ``axes`` and ``radii`` are the ellipsoid's (:func:`dynmanip.ellipsoid.principal_axes`);
+    ``count``, ``rank``, ``generic``, ``tolerance`` and ``edges`` (the canonically
+    oriented generators) those of each polytope (:class:`~dynmanip.zonotope.ZonotopeBatch`).
+    The arrays are views of a few blocks, so that the loop takes few arguments (each
+    costs its unboxing on every call, which is most of the cost of one state).
     """
 
     __slots__ = (
-        "JMinv", "x_vel", "x_grav", "x_fric", "x_bias", "generators", "center", "axes", "radii",
-        "edges", "normals", "offsets", "count", "rank", "generic", "tolerance", "margin", "flag",
-        "other",
+        "x_vel", "x_grav", "x_fric", "x_bias", "center", "radii", "generators", "edges",
+        "axes", "normals", "offsets", "count", "rank", "flag", "generic", "tolerance", "margin",
+        "other", "_blocks",
     )  # fmt: skip
 
     def __init__(self, N: int, n: int) -> None:
         F = max_facet_count(3, n)  # the width of every facet array of a 3-D stack
-        empty = np.empty
-        self.JMinv, self.generators = empty((N, 3, n)), empty((N, 3, n))
-        self.x_vel, self.x_grav, self.x_fric = empty((N, 3)), empty((N, 3)), empty((N, 3))
-        self.x_bias, self.center = empty((N, 3)), empty((N, 3))
-        self.axes, self.radii = empty((N, 3, 3)), empty((N, 3))
-        self.edges, self.normals, self.offsets = empty((N, 3, n)), empty((N, F, 3)), empty((N, F))
+        vectors, maps = np.empty((N, 6, 3)), np.empty((N, 2, 3, n))
+        normals, offsets = np.empty((N, F, 3)), np.empty((N, F))
         if F > n * (n - 1):  # few generators: room for a degenerate polytope's facets
-            self.normals[:, n * (n - 1) :] = np.nan
-            self.offsets[:, n * (n - 1) :] = np.nan
-        self.count, self.rank = empty(N, dtype=np.int64), empty(N, dtype=np.int64)
-        self.generic = empty(N, dtype=np.bool_)
-        self.tolerance, self.margin = empty(N), empty(N)
-        self.flag = np.zeros(N, dtype=np.int8)
+            normals[:, n * (n - 1) :] = np.nan
+            offsets[:, n * (n - 1) :] = np.nan
+        whole, scalars = np.zeros((N, 3), dtype=np.int64), np.empty((N, 2))
+        self.axes, self.generic = np.empty((N, 3, 3)), np.empty(N, dtype=np.bool_)
+        self.normals, self.offsets = normals, offsets
+        self.x_vel, self.x_grav, self.x_fric = vectors[:, 0], vectors[:, 1], vectors[:, 2]
+        self.x_bias, self.center, self.radii = vectors[:, 3], vectors[:, 4], vectors[:, 5]
+        self.generators, self.edges = maps[:, 0], maps[:, 1]
+        self.count, self.rank, self.flag = whole[:, 0], whole[:, 1], whole[:, 2]
+        self.tolerance, self.margin = scalars[:, 0], scalars[:, 1]
+        self._blocks = (vectors, maps, self.axes, normals, offsets, whole, self.generic, scalars)
         self.other = 0
 
 
@@ -409,10 +428,8 @@ def evaluate_generic(
     has_friction = tau_friction is not None
     out.other = _evaluate(
         *(_plain(a) for a in (M, J, C, G, jdot_qdot)),
-        _plain(tau_min.reshape(-1, n)), _plain(tau_max.reshape(-1, n)),
+        _frozen(tau_min.reshape(-1, n)), _frozen(tau_max.reshape(-1, n)),
         _plain(tau_friction) if has_friction else _NO_FRICTION[n], has_friction,
-        out.JMinv, out.x_vel, out.x_grav, out.x_fric, out.x_bias, out.generators, out.center,
-        out.radii, out.axes, out.edges, out.normals, out.offsets, out.count, out.rank,
-        out.generic, out.tolerance, out.margin, out.flag,
+        *out._blocks,
     )  # fmt: skip
     return out

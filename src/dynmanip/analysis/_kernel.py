@@ -144,6 +144,7 @@ def evaluate(
     task_scale: NDArray[np.float64] | None = None,
     radius: bool = True,
     tau_friction: NDArray[np.float64] | None = None,
+    shapes_checked: bool = False,
 ) -> Evaluation:
     """The capability analysis of a stack of states from their dynamics terms.
 
@@ -164,6 +165,9 @@ def evaluate(
         weights): it is NaN.
     tau_friction : (N, n) ndarray, optional
         Friction torques ``tau_f`` the actuators must supply; none by default.
+    shapes_checked : bool, default False
+        True promises terms of consistent shapes (a
+        :class:`~dynmanip.robot.Robot`'s own), whose check is then skipped.
 
     Returns
     -------
@@ -175,7 +179,8 @@ def evaluate(
         Naming the first state (of several) with non-finite terms or a mass
         matrix that is not symmetric positive definite.
     """
-    check_term_shapes(terms)
+    if not shapes_checked:
+        check_term_shapes(terms)
     N, m, n = terms.J.shape
     compiled = (
         compiled_kernel() if m == 3 and n >= 3 and N and radius and task_scale is None else None

@@ -390,6 +390,13 @@ class Robot(Actuated, FrameKinematics):
         fk, classical = pin.forwardKinematics, pin.getFrameClassicalAcceleration
         place, jac = pin.updateFramePlacement, pin.getFrameJacobian
         crba, world = pin.crba, pin.Convention.WORLD
+        # C + G and G: RNEA at qdd = 0 and at rest -- for a stack in two batched calls after
+        # the loop, for a few states in the loop (the generalized gravity is RNEA at rest, bit
+        # for bit); RNEA does not leave the placements the classical acceleration needs.
+        few = N <= 4
+        if few:
+            C, G = np.empty((N, n)), np.empty((N, n))
+            rnea, gravity = pin.rnea, pin.computeGeneralizedGravity
         for i in range(N):
             q = Q[i]
             # Classical acceleration first: crba overwrites data.a; it leaves oMi and J
@@ -400,18 +407,15 @@ class Robot(Actuated, FrameKinematics):
             J[i] = jac(model, data, fid, lwa).reshape(6, n)[rows]  # (6,) when n = 1
             placement = place(model, data, fid)
             x[i] = placement.translation[rows] if linear else self._pose(placement)[rows]
-        # C + G and G: RNEA at qdd = 0 and at rest, for the whole stack in two calls (for a
-        # few states, call by call: the same arithmetic, without the batched call's set-up)
-        nle, G = np.empty((n, N), order="F"), np.empty((n, N), order="F")
-        if N > 4:
+            if few:
+                C[i] = rnea(model, data, q, QD[i], zeros)
+                G[i] = gravity(model, data, q)
+        if not few:
+            nle, G = np.empty((n, N), order="F"), np.empty((n, N), order="F")
             rest = np.zeros((n, N), order="F")
             pin.rneaInParallel(1, self._pool, Q.T, QD.T, rest, nle)
             pin.rneaInParallel(1, self._pool, Q.T, rest, rest, G)
-        else:
-            for i in range(N):
-                nle[:, i] = pin.rnea(model, data, Q[i], QD[i], zeros)
-                G[:, i] = pin.rnea(model, data, Q[i], zeros, zeros)
-        G, C = G.T, nle.T
+            G, C = G.T, nle.T
         with np.errstate(invalid="ignore"):  # inf - inf where G overflows: check_terms names it
             C -= G
         return build(BatchTerms, q=Q, qd=QD, M=M, C=C, G=G, J=J, jdot_qdot=jdq, x=x)

@@ -149,12 +149,22 @@ def radius_units(robot: RobotModel) -> RadiusUnits:
     :class:`~dynmanip.robot.Robot` checked its weights when it was built and
     keeps them read-only; any other model's are checked here.
     """
-    scale = getattr(robot, "task_scale", None)
-    if not isinstance(robot, Robot):
-        scale = check_task_scale(scale, robot.m)
-    angular = [is_angular(name) for name in robot.task_axes]
+    if isinstance(robot, Robot):  # its axes and weights never change: measured once
+        units = robot.__dict__.get("_radius_units")
+        if units is None:
+            units = robot.__dict__["_radius_units"] = _radius_units(
+                robot.task_axes, robot.task_scale
+            )
+        return units
+    return _radius_units(
+        robot.task_axes, check_task_scale(getattr(robot, "task_scale", None), robot.m)
+    )
+
+
+def _radius_units(task_axes: tuple[str, ...], scale: NDArray[np.float64] | None) -> RadiusUnits:
+    angular = [is_angular(name) for name in task_axes]
     if scale is None and any(angular) and not all(angular):
-        axes = ",".join(robot.task_axes)
+        axes = ",".join(task_axes)
         return RadiusUnits(
             None,
             f"r* is undefined on the task {axes}: it mixes m/s^2 and rad/s^2; give "
