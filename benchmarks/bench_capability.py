@@ -16,6 +16,10 @@ Three paths, in one run, on one core:
   facet distance ``d_i / |H_i|`` (0 when negative), and
   ``pycapacity.robot.acceleration_ellipsoid(J, M, t_max)``.
 
+The compiled kernel (``dynmanip.analysis._kernel``) is used from the first state
+(``compiled_policy("always")``): the steady state of a long loop, a trajectory or a
+sweep, which load it after their first 2048 states under the default policy.
+
 Each path is timed ``--repeat`` times over its own number of states and the best
 time is kept (the machine may be shared); by default the clock is this
 process's CPU time (``--clock cpu``: time spent waiting for a shared core does
@@ -140,28 +144,51 @@ def dynamics_floor(robot, Q, QD, repeat: int, clock) -> dict:
 
 
 def profile(robot, Q, QD, repeat: int, clock) -> dict:
-    """Microseconds per state of each step of the batched path on one chunk of ``len(Q)`` states."""
-    from dynmanip import _linalg
-    from dynmanip._validation import check_mass_matrix
-    from dynmanip.analysis._api import _batch
+    """Microseconds per state of each step of the batched path on one chunk of ``len(Q)`` states.
+
+    ``batched``: the steps of ``analyze_batch`` (the compiled common case of a 3-D
+    task); ``numpy``: the numpy kernel's steps on the same chunk, as it runs for the
+    states the compiled case hands it (degenerate polytopes, zero acceleration
+    outside); ``single``: the steps of one ``analyze()`` call (its fixed costs).
+    """
+    from dynmanip import _linalg, analyze
+    from dynmanip._validation import check_joint_vector, check_mass_matrix
+    from dynmanip.analysis._api import _actuation, _batch, _single
+    from dynmanip.analysis._kernel import compiled_kernel, evaluate
     from dynmanip.capability import margin_batch, polytope_generators, range_failure
     from dynmanip.dynamics import acceleration_map, gravity_bias_from_map, velocity_bias_from_map
     from dynmanip.ellipsoid import principal_axes
-    from dynmanip.robot import torque_limits
+    from dynmanip.robot import actuators_of, radius_units, torque_limits
     from dynmanip.zonotope import zonotope_batch
 
     lo, hi = torque_limits(robot)
     N = len(Q)
-    steps = {}
+    out = {"batched": {}, "numpy": {}, "single": {}}
 
-    def step(name, fn):
-        t, out = _time(fn, repeat, clock)
-        steps[name] = 1e6 * t / N
-        return out
+    def step(part, name, fn, count=N, times=1):
+        t, value = _time(lambda: [fn() for _ in range(times)][-1], repeat, clock)
+        out[part][name] = 1e6 * t / (count * times)
+        return value
 
-    terms = step("terms (pinocchio, Robot.batch_terms)", lambda: robot.batch_terms(Q, QD))
-    step("mass-matrix check (Cholesky)", lambda: check_mass_matrix(terms.M))
-    JMinv = step("J M^-1 (batched solve)", lambda: acceleration_map(terms.J, terms.M))
+    terms = step(
+        "batched", "terms (pinocchio, Robot.batch_terms)", lambda: robot.batch_terms(Q, QD)
+    )
+    kernel = compiled_kernel()
+    if kernel is not None:
+        args = (terms.M, terms.J, terms.C, terms.G, terms.jdot_qdot, lo, hi)
+        step(
+            "batched",
+            "compiled kernel (M check .. facets, r*)",
+            lambda: kernel.evaluate_generic(*args),
+        )
+    ev = _time(lambda: evaluate(terms, lo, hi, shapes_checked=True), repeat, clock)[0]
+    done = sum(v for k, v in out["batched"].items() if not k.startswith("terms"))
+    out["batched"]["assembly (polytope batch, numpy states)"] = max(0.0, 1e6 * ev / N - done)
+    total = _time(lambda: _batch(terms, lo, hi, None, robot.name, True), repeat, clock)[0]
+    out["batched"]["result objects, checks (the rest)"] = max(0.0, 1e6 * (total - ev) / N)
+
+    step("numpy", "mass-matrix check (Cholesky)", lambda: check_mass_matrix(terms.M))
+    JMinv = step("numpy", "J M^-1 (batched solve)", lambda: acceleration_map(terms.J, terms.M))
 
     def biases():
         x_vel = velocity_bias_from_map(JMinv, terms.C, terms.jdot_qdot)
@@ -170,22 +197,61 @@ def profile(robot, Q, QD, repeat: int, clock) -> dict:
         range_failure(gens, center, x_vel, x_grav)
         return gens, center
 
-    gens, center = step("biases, generators, range check", biases)
-    U, s = step("SVD (rank, ellipsoid)", lambda: _linalg.left_singular(gens))
-    step("ellipsoid axes", lambda: principal_axes(U, s))
-    P = step("zonotope facets", lambda: zonotope_batch(gens, center, svd=(U, s)))
-    step("r* (margin)", lambda: margin_batch(P))
-    total = _time(lambda: _batch(terms, lo, hi, None, robot.name, True), repeat, clock)[0]
-    steps["result objects, checks (the rest)"] = max(
-        0.0, 1e6 * total / N - sum(v for k, v in steps.items() if not k.startswith("terms"))
+    gens, center = step("numpy", "biases, generators, range check", biases)
+    U, s = step("numpy", "SVD (rank, ellipsoid)", lambda: _linalg.left_singular(gens))
+    step("numpy", "ellipsoid axes", lambda: principal_axes(U, s))
+    P = step("numpy", "zonotope facets", lambda: zonotope_batch(gens, center, svd=(U, s)))
+    step("numpy", "r* (margin)", lambda: margin_batch(P))
+
+    q, qd, reps = Q[0], QD[0], 2000
+    units, act = radius_units(robot), actuators_of(robot)
+
+    def checks():
+        return check_joint_vector("q", q, robot), check_joint_vector("qd", qd, robot)
+
+    step("single", "input checks", checks, 1, reps)
+    one = step(
+        "single",
+        "terms of one state",
+        lambda: robot.batch_terms(q[None], qd[None], check_input=False),
+        1,
+        reps,
     )
-    return steps
+    a = step(
+        "single",
+        "actuators (limits, speed flags)",
+        lambda: _actuation(act, one.qd, lo, hi),
+        1,
+        reps,
+    )
+    res = step(
+        "single",
+        "kernel on a stack of one",
+        lambda: evaluate(one, lo, hi, shapes_checked=True),
+        1,
+        reps,
+    )
+    t0 = one[0]
+    step(
+        "single",
+        "result objects",
+        lambda: _single(res, t0, robot.name, None, a, units, robot.task_axes),
+        1,
+        reps,
+    )
+    whole = _time(lambda: [analyze(robot, q, qd) for _ in range(reps)], repeat, clock)[0]
+    out["single"]["the rest (calls, one state's slices)"] = max(
+        0.0, 1e6 * whole / reps - sum(out["single"].values())
+    )
+    return out
 
 
 def _rate_in_worker(name: str, count: int, seed: int, repeat: int) -> float:
     """Wall seconds of ``analyze_batch`` on ``count`` states (run in a worker process)."""
     from dynmanip import analyze_batch, load_robot
+    from dynmanip.analysis._kernel import compiled_policy
 
+    compiled_policy("always")
     robot = load_robot(name)
     Q, QD = _states(robot, count, seed)
     analyze_batch(robot, Q[:64], QD[:64])
@@ -214,6 +280,9 @@ def multicore(name: str, count: int, seed: int, repeat: int, workers: int = 2) -
 
 def bench_robot(name: str, counts: dict[str, int], repeat: int, seed: int, clock) -> dict:
     from dynmanip import analyze, analyze_batch, load_robot
+    from dynmanip.analysis._kernel import compiled_policy
+
+    compiled_policy("always")  # the steady state (see the module docstring)
 
     robot = load_robot(name)
     Q, QD = _states(robot, max(counts.values()), seed)
@@ -358,12 +427,20 @@ def _report_panda(r: dict, cores: dict | None) -> None:
     ratio = us["batched"] / floor["pinocchio_python"]
     print(f"  batched analysis / the Python floor    {ratio:7.2f}x")
     print()
-    print("panda, profile of the batched path on one chunk (us/state):")
-    steps = r["profile_us_per_state"]
-    total = sum(steps.values())
-    for name, t in steps.items():
-        print(f"  {name:<40} {t:6.2f}  {100 * t / total:4.0f} %")
-    print(f"  {'sum':<40} {total:6.2f}")
+    titles = {
+        "batched": "panda, profile of the batched path on one chunk (us/state):",
+        "numpy": "panda, the numpy kernel's steps on the same chunk (the states the compiled case "
+        "hands it; us/state):",
+        "single": "panda, profile of one analyze() call (us):",
+    }
+    for part, title in titles.items():
+        print(title)
+        steps = r["profile_us_per_state"][part]
+        total = sum(steps.values())
+        for name, t in steps.items():
+            print(f"  {name:<42} {t:6.2f}  {100 * t / total:4.0f} %")
+        print(f"  {'sum':<42} {total:6.2f}")
+        print()
     if cores is not None:
         print()
         print(

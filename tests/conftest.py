@@ -10,6 +10,17 @@ import pytest
 
 matplotlib.use("Agg")
 
+
+def pytest_configure(config):
+    # Every 3-D analysis of the suite runs the compiled kernel from its first state, so that
+    # two analyses of a state compare exactly whatever ran before them; the "auto" policy
+    # (numpy for a process's first states) has its own tests in test_compiled_kernel.py.
+    # The CLI's subprocesses keep the default.
+    from dynmanip.analysis import _kernel
+
+    _kernel.compiled_policy("always")
+
+
 DATA = Path(__file__).parent / "data"
 
 

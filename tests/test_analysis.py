@@ -78,8 +78,8 @@ def _same_ellipsoid(a, b, exact, center_ulps=0):
 def which_kernel(request, monkeypatch):
     """Run with the compiled common case (where it applies), or with the numpy kernel only."""
     if request.param == "numpy":
-        monkeypatch.setattr(kernel, "compiled_kernel", lambda: None)
-    elif kernel.compiled_kernel() is None:
+        monkeypatch.setattr(kernel, "compiled_kernel", lambda states=0: None)
+    elif kernel.load_compiled() is None:
         pytest.skip("numba is not importable here: the numpy kernel runs every state")
     return request.param
 

@@ -26,7 +26,7 @@ from dynmanip.dynamics import BatchTerms
 from dynmanip.robot import load_robot, planar_chain
 
 kernel = importlib.import_module("dynmanip.analysis._kernel")
-compiled = kernel.compiled_kernel()
+compiled = kernel.load_compiled()
 pytestmark = pytest.mark.skipif(compiled is None, reason="numba is not importable here")
 
 FIELDS = ("x_vel", "x_grav", "x_bias", "x_fric", "ellipsoid_axes", "ellipsoid_radii", "margin")
@@ -207,11 +207,44 @@ def test_random_terms_agree(seed, n, bias):
     assert_same(fast, slow, rtol=1e-11)
 
 
-def test_the_environment_switches_the_compiled_case_off():
-    code = (
-        "import importlib; k = importlib.import_module('dynmanip.analysis._kernel'); "
-        "print(k.compiled_kernel() is None)"
-    )
-    env = dict(os.environ, DYNMANIP_COMPILED="0")
+def _run(code: str, policy: str | None) -> str:
+    env = {k: v for k, v in os.environ.items() if k != "DYNMANIP_COMPILED"}
+    if policy is not None:
+        env["DYNMANIP_COMPILED"] = policy
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
-    assert out.stdout.strip() == "True", out.stderr
+    assert out.returncode == 0, out.stderr
+    return out.stdout.split()
+
+
+_POLICY_SCRIPT = """
+import sys
+import numpy as np
+import dynmanip as dm
+arm = dm.load_robot("panda")
+dm.analyze(arm, np.full(7, 0.3), np.ones(7))
+print("numba" in sys.modules)
+rng = np.random.default_rng(0)
+dm.analyze_batch(arm, rng.uniform(-1, 1, (3000, 7)), rng.normal(size=(3000, 7)))
+print("numba" in sys.modules)
+"""
+
+
+@pytest.mark.parametrize(
+    "policy, loaded",
+    [
+        (None, ["False", "True"]),  # auto: not for one state, once 2048 states have run
+        ("auto", ["False", "True"]),
+        ("1", ["True", "True"]),
+        ("always", ["True", "True"]),
+        ("0", ["False", "False"]),
+        ("never", ["False", "False"]),
+    ],
+)
+def test_the_policy_decides_when_the_compiled_kernel_loads(policy, loaded):
+    assert _run(_POLICY_SCRIPT, policy) == loaded
+
+
+def test_a_policy_is_one_of_three():
+    with pytest.raises(ValueError, match="auto, always, never"):
+        kernel.compiled_policy("fast")
+    assert kernel.compiled_policy() == "always"  # the suite's (conftest.py)

@@ -57,9 +57,12 @@ __all__ = [
     "FACET_BUDGET",
     "KERNEL_STATES",
     "Evaluation",
+    "COMPILE_AFTER",
     "compiled_kernel",
+    "compiled_policy",
     "evaluate",
     "evaluate_general",
+    "load_compiled",
     "states_per_call",
 ]
 
@@ -182,9 +185,9 @@ def evaluate(
     if not shapes_checked:
         check_term_shapes(terms)
     N, m, n = terms.J.shape
-    compiled = (
-        compiled_kernel() if m == 3 and n >= 3 and N and radius and task_scale is None else None
-    )
+    # the compiled case: a 3-D task with Euclidean r* (weighted or undefined r*: numpy)
+    common = m == 3 and n >= 3 and N > 0 and radius and task_scale is None
+    compiled = compiled_kernel(N) if common else None
     if compiled is None:
         return _general(terms, tau_min, tau_max, direction, task_scale, radius, tau_friction)
     return _generic_first(compiled, terms, tau_min, tau_max, direction, tau_friction)
@@ -241,16 +244,60 @@ def _general(terms, tau_min, tau_max, direction, task_scale, radius, tau_frictio
     )
 
 
-@functools.lru_cache(maxsize=1)
-def compiled_kernel() -> ModuleType | None:
-    """The compiled common case (:mod:`._compiled`), or None without it.
+COMPILE_AFTER = 2048
+"""States (of 3-D tasks) a process analyses in numpy before it loads the compiled kernel.
 
-    None when numba cannot be imported, or when the environment variable
-    ``DYNMANIP_COMPILED`` is ``0`` (read once per process): then every state
-    runs through :func:`evaluate_general`, with the same results to round-off.
+Loading it costs about half a second (numba's start-up and its cached machine code;
+compiling it, once per installation, several seconds): more than a thousand states
+in numpy.  So one ``dynmanip analyze`` stays as quick as it was, and a loop over
+states, a trajectory or a sweep switches after its first 2048 states."""
+
+_POLICIES = {"auto": "auto", "1": "always", "always": "always", "0": "never", "never": "never"}
+_policy: list[str] = []  # the compiled-kernel policy of this process, once read
+_counted = [0]  # 3-D states the numpy kernel has analysed while the policy is "auto"
+
+
+def compiled_policy(policy: str | None = None) -> str:
+    """The compiled-kernel policy of this process, or set it: ``auto``, ``always`` or ``never``.
+
+    It starts as the environment variable ``DYNMANIP_COMPILED`` says: unset or
+    ``auto`` (default) -- load the compiled kernel after :data:`COMPILE_AFTER`
+    states; ``1`` or ``always`` -- from the first state; ``0`` or ``never`` --
+    numpy only.  Every policy gives the same results to round-off.
     """
-    if os.environ.get("DYNMANIP_COMPILED", "1").strip() == "0":
+    if policy is not None:
+        if policy not in _POLICIES:
+            raise ValueError(
+                f"the compiled-kernel policy must be one of auto, always, never; got {policy!r}"
+            )
+        _policy[:] = [_POLICIES[policy]]
+    elif not _policy:
+        value = os.environ.get("DYNMANIP_COMPILED", "auto").strip().lower() or "auto"
+        _policy[:] = [_POLICIES.get(value, "auto")]
+    return _policy[0]
+
+
+def compiled_kernel(states: int = 0) -> ModuleType | None:
+    """The compiled common case (:mod:`._compiled`) for a call on ``states`` states, or None.
+
+    None -- numpy, :func:`evaluate_general` -- when the policy
+    (:func:`compiled_policy`) is ``never``, when it is ``auto`` and this process
+    has analysed fewer than :data:`COMPILE_AFTER` states so far (these
+    ``states`` included), or when numba cannot be imported.
+    """
+    policy = compiled_policy()
+    if policy == "never":
         return None
+    if policy == "auto" and not load_compiled.cache_info().currsize:
+        _counted[0] += states
+        if _counted[0] < COMPILE_AFTER:
+            return None
+    return load_compiled()
+
+
+@functools.lru_cache(maxsize=1)
+def load_compiled() -> ModuleType | None:
+    """:mod:`._compiled` (numba imported, its machine code loaded), or None without numba."""
     try:
         from . import _compiled
     except ImportError:  # pragma: no cover - numba missing or unusable on this platform
