@@ -56,8 +56,10 @@ def _rss_mb() -> float:
 def _measure(mode: str, count: int, seed: int, traced_up_to: int) -> dict:
     """One size in this (fresh) process: wall and CPU seconds, peak memory."""
     from dynmanip import analyze_batch, load_robot
+    from dynmanip.analysis._kernel import compiled_policy
     from dynmanip.sweep import sweep
 
+    compiled_policy("always")  # the steady state: the compiled kernel loads in the warm-up
     robot = load_robot("panda")
     rng = np.random.default_rng(seed)
     analyze_batch(robot, *_states(robot, 64, rng))  # warm: imports, caches, pinocchio Data

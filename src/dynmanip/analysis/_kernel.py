@@ -255,6 +255,7 @@ states, a trajectory or a sweep switches after its first 2048 states."""
 _POLICIES = {"auto": "auto", "1": "always", "always": "always", "0": "never", "never": "never"}
 _policy: list[str] = []  # the compiled-kernel policy of this process, once read
 _counted = [0]  # 3-D states the numpy kernel has analysed while the policy is "auto"
+_loaded: list[ModuleType | None] = []  # the compiled kernel (or None), once the policy chose it
 
 
 def compiled_policy(policy: str | None = None) -> str:
@@ -271,6 +272,7 @@ def compiled_policy(policy: str | None = None) -> str:
                 f"the compiled-kernel policy must be one of auto, always, never; got {policy!r}"
             )
         _policy[:] = [_POLICIES[policy]]
+        _loaded.clear()  # chosen again at the next call
     elif not _policy:
         value = os.environ.get("DYNMANIP_COMPILED", "auto").strip().lower() or "auto"
         _policy[:] = [_POLICIES.get(value, "auto")]
@@ -285,14 +287,17 @@ def compiled_kernel(states: int = 0) -> ModuleType | None:
     has analysed fewer than :data:`COMPILE_AFTER` states so far (these
     ``states`` included), or when numba cannot be imported.
     """
+    if _loaded:
+        return _loaded[0]
     policy = compiled_policy()
     if policy == "never":
         return None
-    if policy == "auto" and not load_compiled.cache_info().currsize:
+    if policy == "auto":
         _counted[0] += states
         if _counted[0] < COMPILE_AFTER:
             return None
-    return load_compiled()
+    _loaded[:] = [load_compiled()]
+    return _loaded[0]
 
 
 @functools.lru_cache(maxsize=1)

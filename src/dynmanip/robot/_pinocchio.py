@@ -410,12 +410,11 @@ class Robot(Actuated, FrameKinematics):
             if few:
                 C[i] = rnea(model, data, q, QD[i], zeros)
                 G[i] = gravity(model, data, q)
-        if not few:
-            nle, G = np.empty((n, N), order="F"), np.empty((n, N), order="F")
+        if not few:  # into the transposes of (N, n) arrays: the (n, N) columns pinocchio wants
+            C, G = np.empty((N, n)), np.empty((N, n))
             rest = np.zeros((n, N), order="F")
-            pin.rneaInParallel(1, self._pool, Q.T, QD.T, rest, nle)
-            pin.rneaInParallel(1, self._pool, Q.T, rest, rest, G)
-            G, C = G.T, nle.T
+            pin.rneaInParallel(1, self._pool, Q.T, QD.T, rest, C.T)
+            pin.rneaInParallel(1, self._pool, Q.T, rest, rest, G.T)
         with np.errstate(invalid="ignore"):  # inf - inf where G overflows: check_terms names it
             C -= G
         return build(BatchTerms, q=Q, qd=QD, M=M, C=C, G=G, J=J, jdot_qdot=jdq, x=x)
