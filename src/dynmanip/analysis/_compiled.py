@@ -18,8 +18,8 @@ that own them:
   (:func:`dynmanip.capability.out_of_range`);
 * the singular values and left singular vectors of ``J M^-1 L`` by one-sided
   Jacobi rotations (of high relative accuracy, like LAPACK's), for the rank and
-  the ellipsoid (its sign convention stays in
-  :func:`dynmanip.ellipsoid.principal_axes`);
+  the ellipsoid, with the sign convention of
+  :func:`dynmanip.ellipsoid.principal_axes`;
 * the facets of :mod:`dynmanip.zonotope._zonohedron` in generic position:
   canonically oriented generators, one plane per pair in ``triu`` order,
   ``+n`` then ``-n``, offsets the support function;
@@ -31,10 +31,12 @@ general numpy kernel, which also names the input of a state it refuses.  The
 results agree with the general kernel's to round-off (about 1e-13 on the
 facet normals of a 7-joint arm; the tests check it on seeded states).
 
-numba is imported when this module is (the first analysis, not
-``import dynmanip``); it compiles the loop on first use and caches the
-machine code beside this file (or in numba's user cache), so later processes
-load it in milliseconds.
+numba is imported when this module is, which
+:func:`dynmanip.analysis._kernel.compiled_kernel` decides (by default after a
+process's first 2048 states, never at ``import dynmanip``).  numba compiles
+the loop on first use, once per installation (several seconds), and caches the
+machine code beside this file (or in numba's user cache); a later process loads
+it in about half a second.
 """
 
 from __future__ import annotations
