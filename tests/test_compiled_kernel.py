@@ -248,3 +248,95 @@ def test_a_policy_is_one_of_three():
     with pytest.raises(ValueError, match="auto, always, never"):
         kernel.compiled_policy("fast")
     assert kernel.compiled_policy() == "always"  # the suite's (conftest.py)
+
+
+def test_a_tolerance_is_read_at_every_call_not_baked_into_the_cache(monkeypatch):
+    """numba caches machine code across processes: the tolerances must not be baked into it."""
+    capability = importlib.import_module("dynmanip.capability")
+    panda = load_robot("panda")
+    terms = panda.batch_terms(*_states(panda, 3, seed=12))
+    monkeypatch.setattr(capability, "ACCELERATION_RANGE", 1.0)  # every polytope is out of range
+    with pytest.raises(ValueError) as general:
+        kernel.evaluate_general(terms, panda.tau_min, panda.tau_max)
+    with pytest.raises(ValueError) as fast:
+        kernel.evaluate(terms, panda.tau_min, panda.tau_max)
+    assert str(fast.value) == str(general.value)
+
+
+def test_huge_generators_keep_their_singular_values():
+    """Entries near 1e80 (inside ACCELERATION_RANGE): the Jacobi rotations must not overflow."""
+    rng = np.random.default_rng(13)
+    N, n = 3, 7
+    terms = BatchTerms(
+        q=np.zeros((N, n)),
+        qd=np.zeros((N, n)),
+        M=np.broadcast_to(np.eye(n), (N, n, n)).copy(),
+        C=np.zeros((N, n)),
+        G=np.zeros((N, n)),
+        J=rng.normal(size=(N, 3, n)),
+        jdot_qdot=np.zeros((N, 3)),
+        x=np.zeros((N, 3)),
+    )
+    hi = np.full(n, 1e80)
+    fast, slow = _both(terms, -hi, hi)
+    assert_same(fast, slow)
+
+
+def test_a_repeated_radius_has_the_same_ellipsoid_whatever_its_basis():
+    """Equal singular values: the radii agree, and the axes span the same subspaces."""
+    J = np.array([[1.0, 0, 0, 1], [0, 1.0, 0, 2], [0, 0, 1.0, 3]])
+    terms = BatchTerms(
+        q=np.zeros((1, 4)),
+        qd=np.zeros((1, 4)),
+        M=np.eye(4)[None],
+        C=np.zeros((1, 4)),
+        G=np.zeros((1, 4)),
+        J=J[None],
+        jdot_qdot=np.zeros((1, 3)),
+        x=np.zeros((1, 3)),
+    )
+    fast, slow = _both(terms, -np.ones(4), np.ones(4))
+    np.testing.assert_allclose(fast.ellipsoid_radii, slow.ellipsoid_radii, atol=1e-14)
+    a, b = fast.ellipsoid_axes[0], slow.ellipsoid_axes[0]
+    np.testing.assert_allclose(a @ a.T, np.eye(3), atol=1e-14)
+    np.testing.assert_allclose(a[0], b[0], atol=1e-14)  # the single radius: the same axis
+    np.testing.assert_allclose(a[1:].T @ a[1:], b[1:].T @ b[1:], atol=1e-14)  # the pair's plane
+
+
+_NO_CACHE_SCRIPT = """
+import warnings
+import numba.core.caching as caching
+caching.CacheImpl._locator_classes = []  # nowhere to write numba's cache
+import numpy as np
+import dynmanip as dm
+from dynmanip.analysis import _kernel
+_kernel.compiled_policy("always")
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    r = dm.analyze(dm.load_robot("panda"), np.full(7, 0.3), np.ones(7))
+print(round(r.radius, 6), _kernel.load_compiled() is None)
+print(any("compiled kernel is unavailable" in str(w.message) for w in caught))
+"""
+
+
+def test_numba_without_a_cache_falls_back_to_numpy_with_a_warning():
+    panda = load_robot("panda")
+    want = kernel.evaluate_general(
+        panda.batch_terms(np.full((1, 7), 0.3), np.ones((1, 7))), panda.tau_min, panda.tau_max
+    )
+    radius, missing, warned = _run(_NO_CACHE_SCRIPT, None)
+    assert float(radius) == pytest.approx(float(want.margin[0]), abs=1e-6)
+    assert missing == "True" and warned == "True"
+
+
+def test_an_unknown_policy_in_the_environment_is_auto_with_a_warning():
+    code = (
+        "import warnings; warnings.simplefilter('error')\n"
+        "from dynmanip.analysis import _kernel\n"
+        "try:\n    _kernel.compiled_policy()\nexcept RuntimeWarning as w:\n    print('warned', w)\n"
+    )
+    out = _run(code, "fast")
+    assert out[0] == "warned" and "DYNMANIP_COMPILED='fast'" in " ".join(out)
+    assert _run(
+        "from dynmanip.analysis import _kernel; print(_kernel.compiled_policy())", "off"
+    ) == ["never"]

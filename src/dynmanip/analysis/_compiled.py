@@ -45,11 +45,8 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from .._linalg import RANK_RTOL
-from .._validation import CONDITION_RTOL
-from ..capability import ACCELERATION_RANGE
-from ..zonotope import max_facet_count
-from ..zonotope._generators import ANGLE_TOL
+from .. import _linalg, _validation, capability
+from ..zonotope import _generators, max_facet_count
 
 __all__ = ["FLAGS", "Generic", "evaluate_generic"]
 
@@ -70,9 +67,12 @@ _JACOBI_SWEEPS = 40  # a 3-row Jacobi SVD converges in about 6 sweeps
 
 _jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 
+# The tolerances travel as arguments, read from their modules at every call: numba would bake
+# module constants into the machine code it caches, which outlives a change to them.
+
 
 @_jit
-def _cholesky(M, L) -> int:
+def _cholesky(M, L, condition_rtol) -> int:
     """Lower factor of M into L; 0, or the :data:`FLAGS` code of why M is refused."""
     n = M.shape[0]
     for a in range(n):
@@ -92,7 +92,7 @@ def _cholesky(M, L) -> int:
             else:
                 L[a, b] = acc / L[b, b]
         lowest, highest = min(lowest, L[a, a]), max(highest, L[a, a])
-    return 0 if lowest > CONDITION_RTOL * highest else 2
+    return 0 if lowest > condition_rtol * highest else 2
 
 
 @_jit
@@ -134,7 +134,7 @@ def _left_singular3(A, V, U, s) -> None:
                     gamma += A[p, a] * A[q, a]
                 if gamma == 0.0:
                     continue
-                cosine = abs(gamma) / np.sqrt(alpha * beta)
+                cosine = abs(gamma) / (np.sqrt(alpha) * np.sqrt(beta))  # no overflow
                 worst = max(worst, cosine)
                 if cosine <= _JACOBI_TOL:
                     continue
@@ -179,7 +179,9 @@ def _principal_axes3(U, axes) -> None:
 
 
 @_jit
-def _facets3(gens, center, edges, lengths, normals, offsets) -> tuple[int, float, float]:
+def _facets3(
+    gens, center, edges, lengths, normals, offsets, rank_rtol, angle_tol
+) -> tuple[int, float, float]:
     """Facets of one 3-D zonotope in generic position; ``(flag, slack, tolerance)``.
 
     ``edges`` gets the canonically oriented generators, the first ``2P = k (k - 1)``
@@ -190,14 +192,14 @@ def _facets3(gens, center, edges, lengths, normals, offsets) -> tuple[int, float
     for a in range(k):
         lengths[a] = np.sqrt(gens[0, a] ** 2 + gens[1, a] ** 2 + gens[2, a] ** 2)
         longest, shortest = max(longest, lengths[a]), min(shortest, lengths[a])
-    if shortest <= RANK_RTOL * longest:
+    if shortest <= rank_rtol * longest:
         return 5, 0.0, 0.0
     for a in range(k):
         # the first clearly non-zero component of the unit generator positive (canonical_signs)
         sign = 1.0
         for r in range(3):
             u = gens[r, a] / lengths[a]
-            if abs(u) > RANK_RTOL:
+            if abs(u) > rank_rtol:
                 sign = 1.0 if u > 0.0 else -1.0
                 break
         for r in range(3):
@@ -205,7 +207,7 @@ def _facets3(gens, center, edges, lengths, normals, offsets) -> tuple[int, float
     reach = 1.0
     for r in range(3):
         reach = max(reach, abs(center[r]))
-    tolerance = RANK_RTOL * max(longest, reach)  # membership_tolerance
+    tolerance = rank_rtol * max(longest, reach)  # membership_tolerance
     slack = np.inf
     f = 0
     for a in range(k):
@@ -220,14 +222,14 @@ def _facets3(gens, center, edges, lengths, normals, offsets) -> tuple[int, float
             c1 = ua2 * ub0 - ua0 * ub2
             c2 = ua0 * ub1 - ua1 * ub0
             sine = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-            if sine < ANGLE_TOL:
+            if sine < angle_tol:
                 return 5, 0.0, 0.0
             n0, n1, n2 = c0 / sine, c1 / sine, c2 / sine
             support = 0.0
             for l in range(k):  # noqa: E741 - the generator index of the module docstring
                 proj = abs(n0 * edges[0, l] + n1 * edges[1, l] + n2 * edges[2, l])
                 support += proj
-                if l != a and l != b and proj <= ANGLE_TOL * lengths[l]:
+                if l != a and l != b and proj <= angle_tol * lengths[l]:
                     return 6, 0.0, 0.0
             shift = n0 * center[0] + n1 * center[1] + n2 * center[2]
             normals[f, 0], normals[f, 1], normals[f, 2] = n0, n1, n2
@@ -239,19 +241,19 @@ def _facets3(gens, center, edges, lengths, normals, offsets) -> tuple[int, float
 
 
 @_jit
-def _in_range(gens, center) -> bool:
+def _in_range(gens, center, limit) -> bool:
     """:func:`dynmanip.capability.out_of_range`, negated, for one state (NaN is out)."""
     peak = 0.0
     for r in range(gens.shape[0]):
         for a in range(gens.shape[1]):
             x = abs(gens[r, a])
-            if not x <= ACCELERATION_RANGE:
+            if not x <= limit:
                 return False
             peak = max(peak, x)
-    if not (peak >= 1.0 / ACCELERATION_RANGE or peak == 0.0):
+    if not (peak >= 1.0 / limit or peak == 0.0):
         return False
     for r in range(center.shape[0]):
-        if not abs(center[r]) <= ACCELERATION_RANGE:
+        if not abs(center[r]) <= limit:
             return False
     return True
 
@@ -259,8 +261,9 @@ def _in_range(gens, center) -> bool:
 @_jit
 def _evaluate(
     M, J, C, G, jdq, tau_min, tau_max, friction, has_friction,
-    vectors, maps, axes, normals, offsets, whole, generic, scalars,
+    vectors, maps, axes, normals, offsets, whole, generic, scalars, tolerances,
 ):  # fmt: skip
+    rank_rtol, condition_rtol, limit, angle_tol = tolerances
     # the output blocks, in the layout of Generic
     x_vel, x_grav, x_fric, x_bias = vectors[:, 0], vectors[:, 1], vectors[:, 2], vectors[:, 3]
     center, s, gens, edges = vectors[:, 4], vectors[:, 5], maps[:, 0], maps[:, 1]
@@ -282,7 +285,7 @@ def _evaluate(
         for a in range(n):  # halves first: tau_max - tau_min overflows near the largest float
             half[a] = 0.5 * tau_max[row, a] - 0.5 * tau_min[row, a]
             mid[a] = 0.5 * tau_min[row, a] + 0.5 * tau_max[row, a]
-        code = _cholesky(M[i], L)
+        code = _cholesky(M[i], L, condition_rtol)
         if code:
             flag[i] = code
             other += 1
@@ -302,18 +305,20 @@ def _evaluate(
             x_fric[i, r] = -fq if has_friction else 0.0
             x_bias[i, r] = x_vel[i, r] + x_grav[i, r] + x_fric[i, r]
             center[i, r] = x_bias[i, r] + mq
-        if not _in_range(gens[i], center[i]):
+        if not _in_range(gens[i], center[i], limit):
             flag[i] = 3
             other += 1
             continue
         A[:, :] = gens[i]
         _left_singular3(A, V, U, s[i])
-        if not s[i, 2] > RANK_RTOL * s[i, 0]:
+        if not s[i, 2] > rank_rtol * s[i, 0]:
             flag[i] = 4
             other += 1
             continue
         _principal_axes3(U, axes[i])
-        code, slack, tol = _facets3(gens[i], center[i], edges[i], lengths, normals[i], offsets[i])
+        code, slack, tol = _facets3(
+            gens[i], center[i], edges[i], lengths, normals[i], offsets[i], rank_rtol, angle_tol
+        )
         if code or not slack > tol:
             flag[i] = code if code else 7
             other += 1
@@ -321,6 +326,16 @@ def _evaluate(
         count[i], rank[i], generic[i] = n * (n - 1), 3, True
         tolerance[i], margin[i] = tol, slack
     return other
+
+
+def _tolerances() -> tuple[float, float, float, float]:
+    """``RANK_RTOL, CONDITION_RTOL, ACCELERATION_RANGE, ANGLE_TOL``, as their modules hold them."""
+    return (
+        float(_linalg.RANK_RTOL),
+        float(_validation.CONDITION_RTOL),
+        float(capability.ACCELERATION_RANGE),
+        float(_generators.ANGLE_TOL),
+    )
 
 
 def _plain(a: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -432,6 +447,6 @@ def evaluate_generic(
         *(_plain(a) for a in (M, J, C, G, jdot_qdot)),
         _frozen(tau_min.reshape(-1, n)), _frozen(tau_max.reshape(-1, n)),
         _plain(tau_friction) if has_friction else _NO_FRICTION[n], has_friction,
-        *out._blocks,
+        *out._blocks, _tolerances(),
     )  # fmt: skip
     return out

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import functools
 import os
+import warnings
 from types import ModuleType
 from typing import NamedTuple
 
@@ -252,10 +253,14 @@ compiling it, once per installation, several seconds): more than a thousand stat
 in numpy.  So one ``dynmanip analyze`` stays as quick as it was, and a loop over
 states, a trajectory or a sweep switches after its first 2048 states."""
 
-_POLICIES = {"auto": "auto", "1": "always", "always": "always", "0": "never", "never": "never"}
+_POLICIES = {
+    **dict.fromkeys(("auto", ""), "auto"),
+    **dict.fromkeys(("always", "1", "true", "yes", "on"), "always"),
+    **dict.fromkeys(("never", "0", "false", "no", "off"), "never"),
+}
 _policy: list[str] = []  # the compiled-kernel policy of this process, once read
 _counted = [0]  # 3-D states the numpy kernel has analysed while the policy is "auto"
-_loaded: list[ModuleType | None] = []  # the compiled kernel (or None), once the policy chose it
+_chosen: tuple = ()  # (the compiled kernel or None,) once the policy has chosen; replaced whole
 
 
 def compiled_policy(policy: str | None = None) -> str:
@@ -263,18 +268,27 @@ def compiled_policy(policy: str | None = None) -> str:
 
     It starts as the environment variable ``DYNMANIP_COMPILED`` says: unset or
     ``auto`` (default) -- load the compiled kernel after :data:`COMPILE_AFTER`
-    states; ``1`` or ``always`` -- from the first state; ``0`` or ``never`` --
-    numpy only.  Every policy gives the same results to round-off.
+    states; ``1``/``always`` -- from the first state; ``0``/``never`` -- numpy
+    only (an unknown value counts as ``auto``, with a warning).  Every policy
+    gives the same results to round-off, but for the ellipsoid's axes within a
+    repeated radius, where any orthonormal basis is the ellipsoid's.
     """
+    global _chosen
     if policy is not None:
-        if policy not in _POLICIES:
+        if policy not in _POLICIES or not policy:
             raise ValueError(
                 f"the compiled-kernel policy must be one of auto, always, never; got {policy!r}"
             )
         _policy[:] = [_POLICIES[policy]]
-        _loaded.clear()  # chosen again at the next call
+        _chosen = ()  # chosen again at the next call
     elif not _policy:
-        value = os.environ.get("DYNMANIP_COMPILED", "auto").strip().lower() or "auto"
+        value = os.environ.get("DYNMANIP_COMPILED", "auto").strip().lower()
+        if value not in _POLICIES:
+            warnings.warn(
+                f"DYNMANIP_COMPILED={value!r} is not auto, always (1) or never (0): using auto",
+                RuntimeWarning,
+                stacklevel=2,
+            )
         _policy[:] = [_POLICIES.get(value, "auto")]
     return _policy[0]
 
@@ -285,10 +299,12 @@ def compiled_kernel(states: int = 0) -> ModuleType | None:
     None -- numpy, :func:`evaluate_general` -- when the policy
     (:func:`compiled_policy`) is ``never``, when it is ``auto`` and this process
     has analysed fewer than :data:`COMPILE_AFTER` states so far (these
-    ``states`` included), or when numba cannot be imported.
+    ``states`` included), or when the compiled kernel cannot be loaded.
     """
-    if _loaded:
-        return _loaded[0]
+    global _chosen
+    chosen = _chosen
+    if chosen:
+        return chosen[0]
     policy = compiled_policy()
     if policy == "never":
         return None
@@ -296,16 +312,26 @@ def compiled_kernel(states: int = 0) -> ModuleType | None:
         _counted[0] += states
         if _counted[0] < COMPILE_AFTER:
             return None
-    _loaded[:] = [load_compiled()]
-    return _loaded[0]
+    _chosen = (load_compiled(),)
+    return _chosen[0]
 
 
 @functools.lru_cache(maxsize=1)
 def load_compiled() -> ModuleType | None:
-    """:mod:`._compiled` (numba imported, its machine code loaded), or None without numba."""
+    """:mod:`._compiled` (numba imported, its machine code loaded), or None.
+
+    None, with one warning, when numba is missing or cannot set the loop up --
+    e.g. it finds no writable place for its cache (a read-only installation
+    without a writable home: set ``NUMBA_CACHE_DIR``); numpy then runs every state.
+    """
     try:
         from . import _compiled
-    except ImportError:  # pragma: no cover - numba missing or unusable on this platform
+    except Exception as exc:  # ImportError, or numba's RuntimeError "cannot cache ..."
+        warnings.warn(
+            f"dynmanip analyses in numpy only: its compiled kernel is unavailable ({exc})",
+            RuntimeWarning,
+            stacklevel=2,
+        )
         return None
     return _compiled
 
