@@ -3,25 +3,31 @@
 Each test starts the command line on a free port, as a user would, and talks
 to it over loopback only.
 
-Page-update latency, as measured here: from the ``keydown`` event of an
-ArrowRight on a joint-velocity slider (``performance.now()`` in a capturing
-listener) to the end of the first animation frame after the readouts first
-show the new state's r*.  In that frame a one-pixel ``readPixels`` of the
-scene's WebGL canvas waits until the renderer (SwiftShader here: no GPU) has
-drawn the frame that carries the new scene, so the time covers the
-websocket both ways, the analysis, viser's client applying the batch and the
-render.  Ten single key presses 0.3 s apart are measured on a 1280x800 page
-and again with viser's ``?fixedDpr=0.5`` (the scene at half resolution);
-medians, quartiles and ranges are printed and, with
-``DYNMANIP_LATENCY_JSON=FILE``, written to FILE.  The target is 100 ms; the
-test asserts only a median under 1 s, because on this shared 2-core machine
-without a GPU the medians were 250-420 ms (150-200 ms at half resolution)
-and a loaded CI runner must not fail the suite.
+Page-update latency, as measured here: from the ``pointerdown`` of a click on
+the track of a joint-velocity slider (``performance.now()`` in a capturing
+listener) to (a) the readouts showing the new state's r* and (b) the end of the
+first render that draws the polytope moved: a hook on viser's three.js scene
+(``window.__viserMutable``, exposed by viser for such tests) notices the
+polytope's new vertices in a render and does a one-pixel ``readPixels`` right
+after it, which waits until the renderer (SwiftShader here: no GPU) has drawn
+that frame.  The time covers the websocket both ways, the analysis, viser's
+client applying the batch and the render.  Ten clicks 0.3 s apart are measured
+on a 1280x800 page, then ten ArrowRight presses on the slider's thumb (viser's
+keyboard camera controls act on them too: the view turns a little with each
+press and the page draws more frames), then ten clicks with viser's
+``?fixedDpr=0.5`` (the scene at half resolution); medians, quartiles and ranges
+are printed and, with ``DYNMANIP_LATENCY_JSON=FILE``, written to FILE.  The
+target is 100 ms; the test asserts only a median under 1 s, because this shared
+2-core machine has no GPU and a loaded CI runner must not fail the suite.
+
+A move costs the page two frames: viser's client applies a scene batch in the
+next animation frame (which still draws the old meshes) and its meshes take
+the new vertices in the React commit after it, drawn in the frame after that.
 
 Chromium runs with its default flags: ``--use-angle=swiftshader
 --enable-unsafe-swiftshader`` put the readouts on the page sooner but let
 frames queue in the GPU process, so the drawn frame came later (1.4 s against
-0.6 s, measured with the readPixels above).
+0.6 s, measured with a readPixels as above).
 
 ``benchmarks/bench_explore.py`` measures the server's side of a move.  Set
 ``DYNMANIP_SCREENSHOT_DIR`` (e.g. ``docs/images``) to keep the screenshots the
@@ -49,6 +55,7 @@ import pytest
 
 import dynmanip as dm
 from _viser import CAMERA_MESSAGE
+from dynmanip.explore._scene import COLORS
 from dynmanip.studies.paper import CASE_A_Q
 
 CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser")) if p), None)
@@ -158,9 +165,14 @@ class Page:
     def frame(self) -> int:
         return int(self.page.get_attribute("#dm-readouts", "data-frame"))
 
+    def slider_id(self, label: str) -> str:
+        """The id of the slider labelled ``label`` (its root element)."""
+        tag = self.page.locator("label", has_text=re.compile(f"^{re.escape(label)}$")).first
+        return tag.get_attribute("for")
+
     def slider(self, label: str):
-        uuid = self.page.locator("label", has_text=re.compile(f"^{re.escape(label)}$")).first
-        return self.page.locator(f'[id="{uuid.get_attribute("for")}"] [role="slider"]')
+        """The thumb of the slider labelled ``label``."""
+        return self.page.locator(f'[id="{self.slider_id(label)}"] [role="slider"]')
 
     def screenshot(self, name: str, tmp_path: Path) -> Path:
         time.sleep(1.0)  # let the software renderer finish the frame
@@ -200,50 +212,84 @@ def _port_is_free(port: int) -> bool:
     return refused
 
 
+PROBE = """() => {
+  // viser's client exposes its scene for end-to-end tests (window.__viserMutable)
+  const m = window.__viserMutable;
+  const gl = m.canvas.getContext('webgl2'), pixel = new Uint8Array(4);
+  let polytope = null;
+  m.scene.traverse((o) => {
+    const mat = o.isMesh && o.material;
+    if (mat && mat.transparent && mat.color && mat.color.getHexString() === '%s') polytope = o;
+  });
+  if (!polytope) throw new Error('no polytope mesh in the scene');
+  const probe = window.__dm = {input: [], shown: [], drawn: []};
+  const mark = () => {
+    const a = polytope.geometry.attributes.position.array;
+    let s = a.length;
+    for (let i = 0; i < Math.min(a.length, 12); i++) s += a[i] * (i + 1);
+    return s;
+  };
+  let last = mark(), changed = false;
+  polytope.onAfterRender = () => {
+    const s = mark();
+    if (s !== last) { last = s; changed = true; }
+  };
+  m.scene.onAfterRender = () => {
+    if (!changed) return;
+    changed = false;
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);  // waits for the renderer
+    probe.drawn.push(performance.now());
+  };
+  for (const type of ['pointerdown', 'keydown'])
+    window.addEventListener(type, () => probe.input.push(performance.now()), true);
+  new MutationObserver(() => {
+    const el = document.getElementById('dm-readouts');
+    const f = el && +el.dataset.frame;
+    if (!f || f === probe.last) return;
+    probe.last = f;
+    probe.shown.push([f, performance.now(), document.getElementById('dm-radius').textContent]);
+  }).observe(document.body, {subtree: true, childList: true, attributes: true});
+}"""
+
+
 def _probe_latency(page) -> None:
-    """Record each key press, each new frame's arrival in the readouts (with its r*) and
-    the end of the next animation frame, after a readPixels of the scene's canvas."""
-    page.evaluate(
-        """() => {
-          const probe = window.__dm = {pressed: [], shown: [], drawn: {}};
-          const canvas = document.querySelector('canvas');
-          const gl = canvas && canvas.getContext('webgl2');  // viser's own context
-          const pixel = new Uint8Array(4);
-          window.addEventListener('keydown', () => probe.pressed.push(performance.now()), true);
-          new MutationObserver(() => {
-            const el = document.getElementById('dm-readouts');
-            const f = el && +el.dataset.frame;
-            if (!f || f === probe.last) return;
-            probe.last = f;
-            const r = document.getElementById('dm-radius').textContent;
-            probe.shown.push([f, performance.now(), r]);
-            requestAnimationFrame(() => {
-              if (gl) gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
-              probe.drawn[f] = performance.now();
-            });
-          }).observe(document.body, {subtree: true, childList: true, attributes: true});
-        }"""
-    )
+    """Record each input event, each new frame's arrival in the readouts (with its r*) and
+    the end of the first render that draws the polytope moved."""
+    rgb = "".join(f"{c:02x}" for c in COLORS["polytope"])
+    page.evaluate(PROBE % rgb)
 
 
-def _moves(p: Page, thumb, arm, count: int) -> list[tuple[float, float]]:
-    """Press ArrowRight ``count`` times, 0.3 s apart; after each, wait for the r* of the new
-    state and its drawn frame.  Returns (ms to the readouts, ms to the drawn frame) per move."""
+def _moves(p: Page, uuid: str, arm, count: int, keys: bool) -> list[tuple[float, float]]:
+    """Move joint 1's speed ``count`` times, 0.3 s apart: a click on the slider's track,
+    alternately right and left of its middle, or (``keys``) an ArrowRight on its thumb.  After
+    each, wait for the r* of the new state and its drawn frame.  Returns (ms to the readouts,
+    ms to the drawn frame) per move."""
+    thumb = p.page.locator(f'[id="{uuid}"] [role="slider"]')
+    box = p.page.locator(f'[id="{uuid}"] .mantine-Slider-track').bounding_box()
     out = []
-    for _ in range(count):
-        before = p.frame()
-        thumb.press("ArrowRight")
+    for k in range(count):
+        before, value = p.frame(), thumb.get_attribute("aria-valuenow")
+        drawn = p.page.evaluate("window.__dm.drawn.length")
+        if keys:
+            thumb.press("ArrowRight")
+        else:
+            x = box["x"] + (0.45 + 0.1 * (k % 2) + 0.01 * k) * box["width"]
+            p.page.mouse.click(x, box["y"] + box["height"] / 2)
+        p.page.wait_for_function(  # the slider's own value first: it is what was sent
+            f"""() => document.querySelector('[id="{uuid}"] [role="slider"]')
+                      .getAttribute('aria-valuenow') !== '{value}'"""
+        )
         qd1 = float(thumb.get_attribute("aria-valuenow"))
         want = f"{dm.analyze(arm, CASE_A_Q, [qd1, 1.0, 1.0]).radius:.3f}"
         p.page.wait_for_function(
-            f"""() => window.__dm.shown.some(([f, t, r]) => f > {before} && r === '{want}'
-                      && window.__dm.drawn[f] !== undefined)""",
+            f"""() => window.__dm.shown.some(([f, t, r]) => f > {before} && r === '{want}')
+                      && window.__dm.drawn.length > {drawn}""",
             timeout=30_000,
         )
         probe = p.page.evaluate("window.__dm")
-        pressed = probe["pressed"][-1]
-        f, shown, _ = next(e for e in probe["shown"] if e[0] > before and e[2] == want)
-        out.append((shown - pressed, probe["drawn"][str(f)] - pressed))
+        pressed = probe["input"][-1]
+        shown = next(t for f, t, r in probe["shown"] if f > before and r == want)
+        out.append((shown - pressed, probe["drawn"][drawn] - pressed))
         time.sleep(0.3)
     return out
 
@@ -268,7 +314,7 @@ def _report_latency(records: list[dict], capsys) -> None:
         for r in records:
             (q1, q3), d = r["quartiles_drawn_ms"], r["drawn_ms"]
             print(
-                f"explorer page update after a key press, {r['page']}: median "
+                f"explorer page update after a move, {r['page']}: median "
                 f"{r['median_drawn_ms']:.0f} ms to the drawn frame (quartiles {q1:.0f}-{q3:.0f}, "
                 f"range {min(d):.0f}-{max(d):.0f}), {r['median_shown_ms']:.0f} ms to the "
                 f"readouts, over {len(d)} moves; target {LATENCY_TARGET_MS:.0f} ms; software "
@@ -277,32 +323,40 @@ def _report_latency(records: list[dict], capsys) -> None:
     keep = os.environ.get("DYNMANIP_LATENCY_JSON")
     if keep:
         what = (
-            "ms from the keydown on a joint-velocity slider to the new r* in the readouts "
-            "(shown_ms) and to the end of the next animation frame, after a readPixels of "
-            "the scene's canvas (drawn_ms)"
+            "ms from the pointerdown (a click on the track) or keydown (ArrowRight on the "
+            "thumb) of a joint-velocity slider to the new r* in the readouts (shown_ms) and "
+            "to the end of the first render that draws the moved polytope, after a readPixels "
+            "of the scene's canvas in that render (drawn_ms)"
         )
         doc = {"what": what, "target_ms": LATENCY_TARGET_MS, "cpus": os.cpu_count()}
         Path(keep).write_text(json.dumps({**doc, "pages": records}, indent=1) + "\n")
 
 
-def _measure_latency(p: Page, arm, label: str) -> dict:
-    """Ten moves of joint 1's speed from Figure 1's state, measured, and back again."""
+def _measure_latency(p: Page, arm, label: str, *, keys: bool = False) -> dict:
+    """Ten moves of joint 1's speed from Figure 1's state, measured, and back to it."""
     expected0 = f"{dm.analyze(arm, CASE_A_Q, [1, 1, 1]).radius:.3f}"
     p.page.wait_for_function(
         f"document.getElementById('dm-radius').textContent === '{expected0}'", timeout=30_000
     )
     _probe_latency(p.page)
+    uuid = p.slider_id("joint1 dot")
     thumb = p.slider("joint1 dot")
-    thumb.focus()
-    moves = _moves(p, thumb, arm, 10)
-    assert float(thumb.get_attribute("aria-valuenow")) == pytest.approx(1.10)
-    assert p.text("radius") == f"{dm.analyze(arm, CASE_A_Q, [1.10, 1, 1]).radius:.3f}"
-    for _ in range(10):  # back to Figure 1's state
-        thumb.press("ArrowLeft")
+    if keys:
+        thumb.focus()
+    moves = _moves(p, uuid, arm, 10, keys)
+    qd1 = float(thumb.get_attribute("aria-valuenow"))
+    if keys:
+        assert qd1 == pytest.approx(1.10)
+    assert p.text("radius") == f"{dm.analyze(arm, CASE_A_Q, [qd1, 1, 1]).radius:.3f}"
+    # back to Figure 1's state, through the number box beside the slider
+    box = p.page.locator(f'[id="{uuid}"]').locator("xpath=..").locator("input[type=text]")
+    box.fill("1")
+    box.press("Enter")
     p.page.wait_for_function(
         f"document.getElementById('dm-radius').textContent === '{expected0}'", timeout=30_000
     )
-    thumb.blur()
+    if keys:
+        thumb.blur()
     return _latency_record(label, moves)
 
 
@@ -311,15 +365,17 @@ def test_velocity_slider_updates_radius_in_chromium(serve, browser, tmp_path, ca
     assert s.host == "127.0.0.1"
     arm = dm.chiacchio3()
     p = Page(browser, s.url)
-    records = [_measure_latency(p, arm, "1280x800")]
+    records = [_measure_latency(p, arm, "1280x800, clicks")]
     shot = p.screenshot("explore-chiacchio3.png", tmp_path)  # Figure 1's state, for the README
-    _assert_not_blank(shot, (70, 130, 220))
+    _assert_not_blank(shot, COLORS["polytope"])
+    # the keyboard on a slider also turns viser's camera (see the module's docstring)
+    records.append(_measure_latency(p, arm, "1280x800, arrow keys", keys=True))
     assert p.errors == [], p.errors
     assert p.hosts == {f"127.0.0.1:{s.port}"}, p.hosts  # nothing fetched from elsewhere
     p.page.close()
     # viser's own URL option for a slow renderer: draw the scene at half the resolution
     p = Page(browser, s.url + "/?fixedDpr=0.5")
-    records.append(_measure_latency(p, arm, "1280x800 at ?fixedDpr=0.5"))
+    records.append(_measure_latency(p, arm, "1280x800 at ?fixedDpr=0.5, clicks"))
     assert p.errors == [], p.errors
     p.page.close()
     _report_latency(records, capsys)
@@ -348,7 +404,7 @@ def test_panda_in_3d_with_its_meshes(serve, browser, tmp_path):
         f"document.getElementById('dm-radius').textContent === '{want}'", timeout=60_000
     )
     shot = p.screenshot("explore-panda.png", tmp_path)
-    _assert_not_blank(shot, (70, 130, 220))
+    _assert_not_blank(shot, COLORS["polytope"])
     assert p.errors == [], p.errors
     rc, elapsed, err = s.stop(signal.SIGINT)  # Ctrl-C, with the page still connected
     assert rc == 0, err

@@ -83,6 +83,9 @@ class ExplorerApp:
         # Sharing would open a tunnel to a public relay: the explorer serves this machine only.
         server.request_share_url = self._refuse_share  # type: ignore[method-assign]
         server.gui.configure_theme(show_share_button=False, control_width="large")
+        # The panel docked beside the scene, not floating over it: the scene is not hidden
+        # behind it, and its canvas has a third fewer pixels to draw at 1280 px wide.
+        server.gui.main_panel.dock_right()
         self.server = server
         self._scale = explorer.default_scale(q0, qd0)
         self._build_gui(q0, qd0, preset)

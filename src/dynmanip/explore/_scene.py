@@ -106,7 +106,9 @@ class Scene:
         lines, axes = grid_segments(half, nice_scale(length / 4), depth)
         scene.add_line_segments("/grid/lines", lines, GRID_COLORS[0], **GRID_LINE)
         scene.add_line_segments("/grid/axes", axes, GRID_COLORS[1], **GRID_LINE)
-        kw = {"side": "double", "cast_shadow": False, "receive_shadow": False}
+        # Toon shading: a cheaper fragment shader than the default physically based one,
+        # where most of a software renderer's frame goes to these translucent fills.
+        kw = {"side": "double", "material": "toon3", "cast_shadow": False, "receive_shadow": False}
         empty_v, empty_f = np.zeros((3, 3), np.float32), np.array([[0, 1, 2]], np.uint32)
         self.fills = {
             name: scene.add_mesh_simple(
@@ -148,7 +150,8 @@ class Scene:
         self._set_initial_camera(q, scale)
 
     def _set_initial_camera(self, q, scale: float) -> None:
-        """Frame the arm and its polytope: head-on for a planar arm, from the front-right else."""
+        """Frame the arm and its polytope, centred in the scene beside the docked control panel:
+        head-on for a planar arm, from the front-right else."""
         ex, cam, L = self.explorer, self.server.initial_camera, self.length
         f = ex.frame(q, np.zeros(ex.robot.n), scale=scale)
         arm = ex.arm_extent(q)
@@ -156,15 +159,14 @@ class Scene:
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         center, size = 0.5 * (lo + hi), float(np.max(hi - lo)) or L
         if ex.planar:
-            # the control panel covers the right third of the page: look right of centre
-            x, y = float(center[0] + 0.3 * size), float(center[1])
+            x, y = float(center[0]), float(center[1])
             cam.look_at = (x, y, 0.0)
             cam.position = (x, y, 3.2 * size)
             cam.up = (0.0, 1.0, 0.0)
             cam.fov = math.radians(30.0)
         else:
             view = np.array([1.1, -1.3, 0.7]) * size
-            look = center + 0.25 * size * np.array([1.3, 1.1, 0.0]) / np.hypot(1.3, 1.1)
+            look = center
             cam.look_at = tuple(float(c) for c in look)
             cam.position = tuple(float(c) for c in look + view)
             cam.up = (0.0, 0.0, 1.0)
