@@ -306,6 +306,40 @@ def test_panda_visuals_are_its_package_meshes(panda):
     assert np.allclose(f.link_poses[hand], expected)
 
 
+def test_simplified_mesh_keeps_shape_and_colours():
+    trimesh = pytest.importorskip("trimesh")
+    from dynmanip.explore._simplify import simplify_mesh
+
+    sphere = trimesh.creation.icosphere(subdivisions=5, radius=0.1)  # 20 480 triangles
+    sphere.visual.vertex_colors = np.where(sphere.vertices[:, 2:] > 0, [200, 0, 0, 255], 255)
+    thin = simplify_mesh(sphere, 1500)
+    assert 200 < len(thin.faces) <= 1500
+    assert np.allclose(thin.bounds, sphere.bounds, atol=0.01)  # within about one cell
+    radii = np.linalg.norm(thin.vertices, axis=1)
+    assert radii.max() <= 0.1 + 1e-12 and radii.min() > 0.09  # cell means lie just inside
+    assert thin.area == pytest.approx(sphere.area, rel=0.05)
+    assert thin.faces.max() < len(thin.vertices) and len(np.unique(thin.faces)) == len(radii)
+    top = thin.visual.vertex_colors[thin.vertices[:, 2] > 0.05]
+    assert (top[:, :3] == [200, 0, 0]).all()  # colours follow their vertices
+    assert simplify_mesh(thin, 1500) is thin  # small enough already: unchanged
+    with pytest.raises(ValueError, match="max_faces"):
+        simplify_mesh(sphere, 0)
+
+
+def test_panda_meshes_are_thinned_for_the_browser(panda):
+    from dynmanip.explore import load_meshes
+    from dynmanip.explore._simplify import MAX_FACES
+
+    robot = panda.robot
+    visuals = read_visuals(robot.urdf_path, {f.name for f in robot.pinocchio_model.frames})
+    full = load_meshes(visuals, max_faces=None)
+    thin = load_meshes(visuals)
+    assert sum(len(m.faces) for _, m in full) > 100_000
+    assert all(len(m.faces) <= MAX_FACES for _, m in thin)
+    for (_, a), (_, b) in zip(full, thin):
+        assert np.allclose(a.bounds, b.bounds, atol=0.005)  # 5 mm on links 10-30 cm long
+
+
 # -------------------------------------------------------------------- command line
 def _one_line_error(capsys, argv) -> str:
     assert main(argv) == 2

@@ -9,7 +9,8 @@ after symbolic links are resolved, exist, and have a mesh suffix.  Nothing
 else is opened: a URDF naming ``/etc/passwd`` or ``../../secret.stl`` gets
 its links drawn as segments.  :func:`load_meshes` reads the files that passed
 with :mod:`trimesh` (installed with the ``[explore]`` extra; COLLADA files
-need ``pycollada``, also in the extra).
+need ``pycollada``, also in the extra) and thins each to a few thousand
+triangles (:mod:`._simplify`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
+
+from ._simplify import MAX_FACES, simplify_mesh
 
 __all__ = ["MESH_SUFFIXES", "Visual", "load_meshes", "read_visuals", "resolve_mesh"]
 
@@ -186,8 +189,17 @@ def read_visuals(urdf_path: str | os.PathLike, links) -> list[Visual]:
     return out
 
 
-def load_meshes(visuals: list[Visual]) -> list[tuple[Visual, object]]:
+def load_meshes(
+    visuals: list[Visual], max_faces: int | None = MAX_FACES
+) -> list[tuple[Visual, object]]:
     """Each visual with its mesh read by trimesh; visuals that fail to load are left out.
+
+    Parameters
+    ----------
+    visuals : list of Visual
+    max_faces : int or None
+        Triangles kept per mesh (:func:`~._simplify.simplify_mesh`: a browser
+        without a GPU draws every triangle in software); None keeps the file's.
 
     Returns
     -------
@@ -209,5 +221,7 @@ def load_meshes(visuals: list[Visual]) -> list[tuple[Visual, object]]:
             continue
         if not np.allclose(v.scale, 1.0):
             mesh.apply_transform(np.diag([*v.scale, 1.0]))
+        if max_faces is not None:
+            mesh = simplify_mesh(mesh, max_faces)
         out.append((v, mesh))
     return out
