@@ -294,11 +294,12 @@ def _moves(p: Page, uuid: str, arm, count: int, keys: bool) -> list[tuple[float,
     return out
 
 
-def _latency_record(label: str, moves: list[tuple[float, float]]) -> dict:
+def _latency_record(label: str, moves: list[tuple[float, float]], canvas) -> dict:
     drawn = [d for _, d in moves]
     shown = [s for s, _ in moves]
     return {
         "page": label,
+        "canvas_px": canvas,  # at the end: viser lowers the resolution while frames are slow
         "drawn_ms": [round(d, 1) for d in drawn],
         "shown_ms": [round(s, 1) for s in shown],
         "median_drawn_ms": round(statistics.median(drawn), 1),
@@ -318,7 +319,8 @@ def _report_latency(records: list[dict], capsys) -> None:
                 f"{r['median_drawn_ms']:.0f} ms to the drawn frame (quartiles {q1:.0f}-{q3:.0f}, "
                 f"range {min(d):.0f}-{max(d):.0f}), {r['median_shown_ms']:.0f} ms to the "
                 f"readouts, over {len(d)} moves; target {LATENCY_TARGET_MS:.0f} ms; software "
-                f"WebGL, load average {r['load_average']:.1f} on {os.cpu_count()} cores"
+                f"WebGL, scene {r['canvas_px'][0]}x{r['canvas_px'][1]} px at the end, load "
+                f"average {r['load_average']:.1f} on {os.cpu_count()} cores"
             )
     keep = os.environ.get("DYNMANIP_LATENCY_JSON")
     if keep:
@@ -357,7 +359,10 @@ def _measure_latency(p: Page, arm, label: str, *, keys: bool = False) -> dict:
     )
     if keys:
         thumb.blur()
-    return _latency_record(label, moves)
+    canvas = p.page.evaluate(
+        "() => [window.__viserMutable.canvas.width, window.__viserMutable.canvas.height]"
+    )
+    return _latency_record(label, moves, canvas)
 
 
 def test_velocity_slider_updates_radius_in_chromium(serve, browser, tmp_path, capsys):
@@ -373,11 +378,13 @@ def test_velocity_slider_updates_radius_in_chromium(serve, browser, tmp_path, ca
     assert p.errors == [], p.errors
     assert p.hosts == {f"127.0.0.1:{s.port}"}, p.hosts  # nothing fetched from elsewhere
     p.page.close()
-    # viser's own URL option for a slow renderer: draw the scene at half the resolution
-    p = Page(browser, s.url + "/?fixedDpr=0.5")
-    records.append(_measure_latency(p, arm, "1280x800 at ?fixedDpr=0.5, clicks"))
-    assert p.errors == [], p.errors
-    p.page.close()
+    # viser's own URL option: the scene at full resolution throughout (viser otherwise lowers
+    # it to 3/4 after a run of slow frames), and at half the resolution, for a slow renderer
+    for dpr in ("1", "0.5"):
+        p = Page(browser, s.url + f"/?fixedDpr={dpr}")
+        records.append(_measure_latency(p, arm, f"1280x800 at ?fixedDpr={dpr}, clicks"))
+        assert p.errors == [], p.errors
+        p.page.close()
     _report_latency(records, capsys)
     for r in records:
         assert r["median_drawn_ms"] < LATENCY_BOUND_MS, r

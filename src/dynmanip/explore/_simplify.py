@@ -51,14 +51,23 @@ def _cluster(vertices, faces, cell: float):
     faces : (k, 3) ndarray of int
         The triangles that keep three distinct clusters, each once, in their
         original winding.
+    source : (k,) ndarray of int
+        The input triangle each comes from.
     """
     keys = np.floor(vertices / cell).astype(np.int64)
     _, inverse = np.unique(keys, axis=0, return_inverse=True)
     inverse = inverse.reshape(-1)
     f = inverse[faces]
-    f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])]
-    _, first = np.unique(np.sort(f, axis=1), axis=0, return_index=True)
-    return inverse, f[np.sort(first)]
+    source = np.flatnonzero((f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2]))
+    _, first = np.unique(np.sort(f[source], axis=1), axis=0, return_index=True)
+    source = source[np.sort(first)]
+    return inverse, f[source], source
+
+
+def _normals(vertices, faces):
+    """(k, 3) unnormalised normals of the triangles (by their winding)."""
+    v = vertices[faces]
+    return np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
 
 
 def simplify_mesh(mesh, max_faces: int = MAX_FACES):
@@ -90,7 +99,7 @@ def simplify_mesh(mesh, max_faces: int = MAX_FACES):
     area = float(getattr(mesh, "area", 0.0)) or extent**2
     cell = float(np.sqrt(2.0 * area / max_faces))
     while True:
-        inverse, kept = _cluster(vertices, faces, cell)
+        inverse, kept, source = _cluster(vertices, faces, cell)
         if len(kept) <= max_faces or cell > extent:
             break
         cell *= _GROWTH
@@ -98,6 +107,10 @@ def simplify_mesh(mesh, max_faces: int = MAX_FACES):
     merged = np.zeros((counts.shape[0], 3))
     np.add.at(merged, inverse, vertices)
     merged /= counts
+    # a sliver whose corners moved past each other turns its back to the viewer (a dark
+    # speck on a light link): drop the triangles that face away from the ones they replace
+    facing = np.einsum("ij,ij->i", _normals(merged, kept), _normals(vertices, faces[source]))
+    kept = kept[facing > 0]
     colors = _vertex_colors(mesh)
     if colors is not None:
         summed = np.zeros((counts.shape[0], colors.shape[1]))
