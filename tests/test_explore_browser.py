@@ -15,10 +15,13 @@ client applying the batch and the render.  Ten clicks 0.3 s apart are measured
 on a 1280x800 page, then ten ArrowRight presses on the slider's thumb (viser's
 keyboard camera controls act on them too: the view turns a little with each
 press and the page draws more frames), then ten clicks with viser's
-``?fixedDpr=0.5`` (the scene at half resolution); medians, quartiles and ranges
-are printed and, with ``DYNMANIP_LATENCY_JSON=FILE``, written to FILE.  The
-target is 100 ms; the test asserts only a median under 1 s, because this shared
-2-core machine has no GPU and a loaded CI runner must not fail the suite.
+``?fixedDpr=1`` (full resolution throughout; by default viser lowers it to 3/4
+after a run of slow frames) and ten with ``?fixedDpr=0.5`` (half resolution);
+medians, quartiles, ranges and the scene's size are printed and, with
+``DYNMANIP_LATENCY_JSON=FILE``, written to FILE.  The target is 100 ms; the
+test asserts only a median under 1 s: on this shared 2-core machine without a
+GPU (load average 4-5) the medians were 130-160 ms at 1280x800 and 79-114 ms at
+half resolution over four runs, and a loaded CI runner must not fail the suite.
 
 A move costs the page two frames: viser's client applies a scene batch in the
 next animation frame (which still draws the old meshes) and its meshes take
@@ -354,6 +357,7 @@ def _measure_latency(p: Page, arm, label: str, *, keys: bool = False) -> dict:
     box = p.page.locator(f'[id="{uuid}"]').locator("xpath=..").locator("input[type=text]")
     box.fill("1")
     box.press("Enter")
+    box.blur()
     p.page.wait_for_function(
         f"document.getElementById('dm-radius').textContent === '{expected0}'", timeout=30_000
     )
@@ -370,9 +374,14 @@ def test_velocity_slider_updates_radius_in_chromium(serve, browser, tmp_path, ca
     assert s.host == "127.0.0.1"
     arm = dm.chiacchio3()
     p = Page(browser, s.url)
-    records = [_measure_latency(p, arm, "1280x800, clicks")]
-    shot = p.screenshot("explore-chiacchio3.png", tmp_path)  # Figure 1's state, for the README
+    p.page.wait_for_function(  # Figure 1's state, for the README, before any slow frame
+        f"document.getElementById('dm-radius').textContent === "
+        f"'{dm.analyze(arm, CASE_A_Q, [1, 1, 1]).radius:.3f}'",
+        timeout=30_000,
+    )
+    shot = p.screenshot("explore-chiacchio3.png", tmp_path)
     _assert_not_blank(shot, COLORS["polytope"])
+    records = [_measure_latency(p, arm, "1280x800, clicks")]
     # the keyboard on a slider also turns viser's camera (see the module's docstring)
     records.append(_measure_latency(p, arm, "1280x800, arrow keys", keys=True))
     assert p.errors == [], p.errors

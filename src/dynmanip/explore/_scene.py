@@ -8,9 +8,11 @@ the ball (fixed icospheres) go to the browser once, and a move sends the
 moved vertices alone; no node is removed and added again.
 
 Rendering choices for browsers without a GPU (WebGL in software), where a
-frame's cost grows with the pixels each shader covers: no shadows, no
-image-based lighting (each a pass per frame), and the grid drawn as thin
-lines rather than viser's grid plane, a lit shader over the whole floor.
+frame's cost grows with the pixels each shader covers and with the triangles:
+no shadows, no image-based lighting (each a pass per frame), the grid drawn as
+thin lines rather than viser's grid plane (a lit shader over the whole floor),
+the translucent fills toon-shaded (cheaper than the physically based default,
+and most of the frame) and the URDF's meshes thinned (:mod:`._simplify`).
 """
 
 from __future__ import annotations
