@@ -11,7 +11,8 @@ of it but the serving can be tested without a browser:
   meshes at the drawing scale, arrows, readouts);
 * :mod:`._geometry` -- polytopes, ellipsoids and balls as triangle meshes;
 * :mod:`._presets` -- the paper's Figure 1 and Figure 3 states;
-* :mod:`._visuals` -- the URDF's visual meshes, read only from its package;
+* :mod:`._visuals` -- the URDF's visual meshes, read only from its package,
+  and :mod:`._simplify` -- each thinned to a few thousand triangles;
 * :func:`read_trajectory` -- the ``--trajectory`` CSV (case C's wider table too);
 * :class:`ExplorerApp` -- the viser page around an Explorer (viser, an
   optional dependency in the ``[explore]`` extra, is imported only there,
