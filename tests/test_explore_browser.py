@@ -20,8 +20,8 @@ after a run of slow frames) and ten with ``?fixedDpr=0.5`` (half resolution);
 medians, quartiles, ranges and the scene's size are printed and, with
 ``DYNMANIP_LATENCY_JSON=FILE``, written to FILE.  The target is 100 ms; the
 test asserts only a median under 1 s: on this shared 2-core machine without a
-GPU (load average 4-5) the medians were 130-160 ms at 1280x800 and 79-114 ms at
-half resolution over four runs, and a loaded CI runner must not fail the suite.
+GPU (load average 3-5) the medians were 125-160 ms at 1280x800 and 79-114 ms at
+half resolution over five runs, and a loaded CI runner must not fail the suite.
 
 A move costs the page two frames: viser's client applies a scene batch in the
 next animation frame (which still draws the old meshes) and its meshes take
