@@ -32,8 +32,9 @@ def task():
 
 @pytest.fixture(scope="module")
 def short_task():
-    # A 0.6 s episode keeps the search test to seconds; the cost is still the lift cost.
-    return LiftTask(chiacchio3(payload=6.5), duration=0.6, hold=0.2)
+    # A 0.6 s episode keeps the search test to seconds; the cost is still the lift cost, and
+    # without the hold-rate penalty (hold_rate=0) it is all the search minimizes.
+    return LiftTask(chiacchio3(payload=6.5), duration=0.6, hold=0.2, hold_rate=0.0)
 
 
 def _hold(task, q0, qd0=None, duration=None):
@@ -94,6 +95,17 @@ def test_encoding_round_trip(task):
     assert np.all(enc.decode(z).kd1 <= 10 * task.robot.tau_limits + 1e-9)
 
 
+def test_task_encoding_fixes_the_second_reference_at_upright(task):
+    enc = PolicyEncoding.for_task(task)
+    z = enc.encode(initial_policy(task))
+    z[9:12] += 0.3  # a q_ref2 off upright is put back there
+    assert np.array_equal(enc.decode(z).q_ref2, task.q_goal)
+    assert enc.free.sum() == enc.size - 3 and not enc.free[9:12].any()
+    free = PolicyEncoding.for_task(task, search_ref2=True)
+    assert free.free.all()
+    np.testing.assert_allclose(free.decode(z).q_ref2, task.q_goal + 0.3)
+
+
 def test_short_seeded_search_improves_cost(short_task):
     start = initial_policy(short_task)
     c0 = lift_cost(rollout(start, short_task, kinematics=False), short_task)
@@ -130,13 +142,12 @@ def test_payload_curriculum():
 
 
 def test_random_search_improves_and_workers_do_not_change_result(short_task):
-    kw = {"budget": 17, "seed": 5, "method": "random", "popsize": 4, "curriculum": (0.0,)}
+    kw = {"budget": 17, "seed": 5, "method": "random", "popsize": 4, "curriculum": ()}
     serial = policy_search(short_task, progress=False, **kw)
     parallel = policy_search(short_task, workers=2, progress=False, **kw)
     assert parallel.policy == serial.policy
-    assert serial.cost < serial.history[0] or serial.cost <= lift_cost(
-        rollout(initial_policy(short_task), short_task, kinematics=False), short_task
-    )
+    start = lift_cost(rollout(initial_policy(short_task), short_task, kinematics=False), short_task)
+    assert serial.cost < start - 1e-3
 
 
 @pytest.mark.parametrize(
@@ -237,21 +248,18 @@ def test_cli_check_non_finite_literal(tmp_path, capsys):
 
 
 def test_short_search_reaches_the_goal_of_an_easier_task():
-    """No payload, a 3 s episode, and a start whose second posture is 0.3 rad off upright (it
-    holds the arm 18 deg away): a 240-rollout search must find a policy that meets the 3 deg
-    criterion.  It fails with the old initial step of 0.3 (1 seed in 3 within 480 rollouts)."""
-    import dataclasses
-
-    task = LiftTask(chiacchio3(payload=0.0), duration=3.0, hold=0.5)
+    """A 1 kg payload and a 3 s episode (half a second of hold), searched directly from the
+    crude start, which fails: a 240-rollout search must find a policy that meets the 3 deg
+    criterion, and stop there (seeds 1-3 took 61, 85 and 25 rollouts when this was
+    written)."""
+    task = LiftTask(chiacchio3(payload=1.0), duration=3.0, hold=0.5)
     assert task.angle_tol == pytest.approx(math.radians(3.0))
-    p0 = initial_policy(task)
-    start = dataclasses.replace(p0, q_ref2=p0.q_ref2 + np.array([0.0, 0.3, -0.3]))
-    assert not lift_success(rollout(start, task, kinematics=False), task).success
-    res = policy_search(
-        task, budget=240, seed=1, popsize=8, curriculum=(), progress=False, polish=0, start=start
-    )
+    assert not lift_success(rollout(initial_policy(task), task, kinematics=False), task).success
+    res = policy_search(task, budget=240, seed=1, popsize=12, progress=False, polish=0)
     assert res.success.success and res.first_success is not None
     assert res.evaluations < 240  # it stopped at the goal
+    # The policy drives to upright in its second phase, as the encoding fixes it.
+    assert np.array_equal(res.policy.q_ref2, task.q_goal)
 
 
 def test_ctrl_c_keeps_the_best_policy_so_far(short_task):
@@ -283,3 +291,26 @@ def test_cli_ctrl_c_writes_the_best_policy(tmp_path, monkeypatch, capsys):
     data = json.loads((out / "policy.json").read_text())
     assert data["learning"]["interrupted"] is True
     assert "interrupted" in capsys.readouterr().out
+
+
+def test_hold_decay_rate_is_the_decay_of_a_simulated_hold(task):
+    """The linearized rate predicts how fast a small error dies out under the second phase's
+    PD (here gains that an unconstrained search found: they settle at about 0.76 /s, too
+    slowly for the hold window, and the search's penalty says so)."""
+    from dynmanip.lift import hold_decay_rate, hold_penalty
+
+    kp, kd = np.array([3162.0, 169.5, 141.9]), np.array([531.0, 86.0, 24.8])
+    rate = float(hold_decay_rate(task, kp[None], kd[None])[0])
+    up = task.q_goal
+    p = SwitchingPDPolicy(up, kp, kd, up, kp, kd, 0.0)
+    traj = simulate(task.robot, p, up + np.array([0.0, 0.01, -0.01]), duration=4.0, dt=task.dt)
+    err = np.linalg.norm(wrap_angle(traj.q - up), axis=1)
+    late = traj.t >= 2.0
+    slope = -np.polyfit(traj.t[late], np.log(err[late]), 1)[0]
+    assert slope == pytest.approx(rate, rel=0.05)
+    assert rate < task.hold_rate
+    theta = p.to_vector()[None]
+    assert hold_penalty(task, theta)[0] > 0.5
+    stiff = SwitchingPDPolicy(up, kp, kd, up, 2 * kp, kd, 0.0).to_vector()[None]
+    assert hold_decay_rate(task, 2 * kp[None], kd[None])[0] > rate
+    assert hold_penalty(task, stiff)[0] < hold_penalty(task, theta)[0]

@@ -19,10 +19,19 @@ from ..robot import wrap_angle
 from ._cmaes import CMAES
 from ._control import POLICY_FORMAT, SwitchingPDPolicy
 from ._encoding import GAIN_LOG_MIN, KD_LOG_MAX, KP_LOG_MAX, PolicyEncoding
-from ._search import BOUND_PENALTY, METHODS, SearchResult, check_search_size, policy_search
+from ._search import (
+    BOUND_PENALTY,
+    HOLD_PENALTY,
+    METHODS,
+    SearchResult,
+    check_search_size,
+    hold_penalty,
+    policy_search,
+)
 from ._task import (
     LiftTask,
     SuccessReport,
+    hold_decay_rate,
     holding_gains,
     initial_policy,
     lift_cost,
@@ -37,6 +46,7 @@ __all__ = [
     "BOUND_PENALTY",
     "CMAES",
     "GAIN_LOG_MIN",
+    "HOLD_PENALTY",
     "KD_LOG_MAX",
     "KP_LOG_MAX",
     "LiftTask",
@@ -47,6 +57,8 @@ __all__ = [
     "SuccessReport",
     "SwitchingPDPolicy",
     "check_search_size",
+    "hold_decay_rate",
+    "hold_penalty",
     "holding_gains",
     "initial_policy",
     "lift_cost",

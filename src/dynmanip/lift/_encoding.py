@@ -8,6 +8,13 @@ kept above :func:`~dynmanip.lift.holding_gains`, without which it cannot hold
 the payload up; the switch time in s, clipped to ``[0, duration]``.  The
 learned policies use raw (not wrapped) position errors, so the reference of
 the base joint also says which way round the arm swings.
+
+The second phase's reference posture is upright (``ref2``, the task's goal)
+unless the encoding is made with ``search_ref2=True``: a phase 2 that drives
+to upright holds exactly there once it has caught the payload, where a
+searched reference only shifts the equilibrium it holds (measured around the
+shipped policy: a 0.01 rad change of ``q_ref2[1]`` moves the final error by
+about 1 deg), and three fewer parameters leave 6 n - 2 to search.
 """
 
 from __future__ import annotations
@@ -44,13 +51,26 @@ class PolicyEncoding:
     tau_limits: NDArray[np.float64]
     duration: float
     kp2_min: NDArray[np.float64] | None = None
+    ref2: NDArray[np.float64] | None = None
 
     @classmethod
-    def for_task(cls, task: LiftTask) -> PolicyEncoding:
-        """The encoding used for ``task``, with :func:`holding_gains` as the floor of ``kp2``."""
+    def for_task(cls, task: LiftTask, *, search_ref2: bool = False) -> PolicyEncoding:
+        """The encoding used for ``task``, with :func:`holding_gains` as the floor of ``kp2``
+        and the second reference posture fixed at upright (unless ``search_ref2``)."""
         return cls(
-            np.asarray(task.robot.tau_limits, dtype=float), task.duration, holding_gains(task)
+            np.asarray(task.robot.tau_limits, dtype=float),
+            task.duration,
+            holding_gains(task),
+            None if search_ref2 else np.array(task.q_goal, dtype=float),
         )
+
+    @property
+    def free(self) -> NDArray[np.bool_]:
+        """Which entries of ``z`` are searched, shape (6 n + 1,) (not a fixed ``q_ref2``)."""
+        mask = np.ones(self.size, dtype=bool)
+        if self.ref2 is not None:
+            mask[3 * self.n : 4 * self.n] = False
+        return mask
 
     @property
     def n(self) -> int:
@@ -79,6 +99,8 @@ class PolicyEncoding:
             sl = slice(block * n, (block + 1) * n)
             z[sl] = np.clip(z[sl], lower, upper)
         z[-1] = np.clip(z[-1], 0.0, self.duration)
+        if self.ref2 is not None:
+            z[3 * n : 4 * n] = self.ref2
         return z
 
     def theta(self, Z: ArrayLike) -> NDArray[np.float64]:

@@ -1,21 +1,23 @@
-"""Direct policy search for the lift: CMA-ES or random search through a payload continuation.
+"""Direct policy search for the lift: CMA-ES with IPOP restarts, or random search.
 
 ``method="cmaes"`` (default): a compact CMA-ES (:class:`~dynmanip.lift.CMAES`)
-over the normalized parameter vector (:class:`~dynmanip.lift.PolicyEncoding`),
-restarted around the best policy so far with half the initial step when it
-stalls.  ``method="random"``: the random search of Rosenstein & Barto (IJCAI
-2001), batched as a (1 + lambda) search: each generation perturbs the best
-policy so far with isotropic Gaussian noise whose step decays geometrically,
-and keeps the best perturbation if it lowers the cost.  Both are seeded; each
-generation's rollouts are simulated at once (:mod:`._batch`), split over
-``workers`` processes.
+over the normalized parameter vector (:class:`~dynmanip.lift.PolicyEncoding`,
+the second reference posture fixed at upright), restarted from the start with
+twice the population when it stalls (IPOP).  ``method="random"``: the random
+search of Rosenstein & Barto (IJCAI 2001), batched as a (1 + lambda) search:
+each generation perturbs the best policy so far with isotropic Gaussian noise
+whose step decays geometrically, and keeps the best perturbation if it lowers
+the cost.  Both are seeded; each generation's rollouts are simulated at once
+(:mod:`._batch`), split over ``workers`` processes.
 
-The search is a continuation in the payload: it lifts 0.5 kg first (the
-starting policy nearly does), then 1 kg, 1.5 kg, ... up to the task's payload,
-each stage starting from the last stage's *successful* policy with a small
-step; a stage that finds no success within its share of the budget is split
-in two (halfway from the last payload lifted).  The step is small because the
-lift is chaotic in its parameters (see ``sigma``).
+By default the task's payload is searched directly: the cost
+(:func:`~dynmanip.lift.lift_cost`) measures how close to holding upright the
+swing ever comes, which is smooth enough in the parameters for that.  A
+payload continuation is still available (``curriculum``): it lifts the
+lightest payload first, then the next, ... up to the task's payload, each
+stage starting from the last stage's *successful* policy; a stage that finds
+no success within its share of the budget is split in two (halfway from the
+last payload lifted).
 """
 
 from __future__ import annotations
@@ -39,16 +41,23 @@ from ._task import (
     LiftTask,
     SuccessReport,
     cost_batch,
+    hold_decay_rate,
     initial_policy,
     lift_cost,
     lift_success,
-    payload_curriculum,
     rollout,
     success_batch,
     with_payload,
 )
 
-__all__ = ["BOUND_PENALTY", "METHODS", "SearchResult", "policy_search"]
+__all__ = [
+    "BOUND_PENALTY",
+    "HOLD_PENALTY",
+    "METHODS",
+    "SearchResult",
+    "hold_penalty",
+    "policy_search",
+]
 
 METHODS = ("cmaes", "random")
 """Search methods accepted by :func:`policy_search`."""
@@ -58,6 +67,15 @@ MIN_STEP = 0.2
 
 BOUND_PENALTY = 1.0
 """Cost added per squared normalized unit a CMA-ES sample lies outside the parameter box."""
+
+HOLD_PENALTY = 10.0
+"""Search cost added for second-phase gains whose hold decays at no rate (see ``hold_penalty``)."""
+
+DEFAULT_POPSIZE = 24
+"""Rollouts per generation of the first CMA-ES run (doubled at each restart)."""
+
+MAX_POPSIZE = 192
+"""Largest population an IPOP restart grows to."""
 
 
 @dataclass(frozen=True)
@@ -114,14 +132,29 @@ class SearchResult:
     lifted: tuple = ()
 
 
-def _evaluate_job(job: tuple[LiftTask, NDArray[np.float64]]) -> tuple[NDArray, NDArray]:
+def _evaluate_job(job: tuple[LiftTask, PolicyEncoding, NDArray]) -> tuple[NDArray, NDArray]:
     """Cost and success of the rows of ``Z`` on ``task``: one batched simulation."""
-    task, Z = job
-    theta = PolicyEncoding.for_task(task).theta(Z)
+    task, enc, Z = job
+    theta = enc.theta(Z)
     run = batch_rollout(task.robot, theta, task.q_start, duration=task.duration, dt=task.dt)
-    costs = cost_batch(run.t, run.q, run.qd, run.potential, task)
+    costs = cost_batch(run.t, run.q, run.qd, run.potential, task) + hold_penalty(task, theta)
     ok = success_batch(run.t, run.q, run.qd, task)[0] & run.finite
     return costs, ok
+
+
+def hold_penalty(task: LiftTask, theta: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The search's penalty on second-phase gains whose hold settles too slowly, shape (p,).
+
+    ``HOLD_PENALTY * max(0, 1 - rate / task.hold_rate)^2`` with ``rate`` the
+    :func:`~dynmanip.lift.hold_decay_rate` of ``kp2``, ``kd2`` (rows of ``theta``, the
+    :meth:`~dynmanip.lift.SwitchingPDPolicy.to_vector` layout); 0 when ``hold_rate`` is 0.
+    """
+    theta = np.atleast_2d(theta)
+    if not task.hold_rate:
+        return np.zeros(len(theta))
+    n = task.robot.n
+    rate = hold_decay_rate(task, theta[:, 4 * n : 5 * n], theta[:, 5 * n : 6 * n])
+    return HOLD_PENALTY * np.maximum(0.0, 1.0 - rate / task.hold_rate) ** 2
 
 
 def _ignore_sigint() -> None:
@@ -141,12 +174,12 @@ class _Rollouts:
             else None
         )
 
-    def __call__(self, zs, task: LiftTask) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    def __call__(self, zs, task: LiftTask, enc: PolicyEncoding) -> tuple[NDArray, NDArray]:
         Z = np.array(zs, dtype=float, ndmin=2)
         if self.pool is None or len(Z) < 2:
-            return _evaluate_job((task, Z))
+            return _evaluate_job((task, enc, Z))
         chunks = np.array_split(Z, min(self.workers, len(Z)))
-        out = list(self.pool.map(_evaluate_job, [(task, c) for c in chunks]))
+        out = list(self.pool.map(_evaluate_job, [(task, enc, c) for c in chunks]))
         return np.concatenate([c for c, _ in out]), np.concatenate([ok for _, ok in out])
 
     def close(self) -> None:
@@ -175,36 +208,51 @@ class _RandomSteps:
 
 
 class _RestartingCMAES:
-    """CMA-ES restarted around the best point with half the initial step when it stalls
-    (``patience`` generations without improving its own best, or its step below sigma / 20)."""
+    """CMA-ES with IPOP restarts (Auger & Hansen 2005): when a run stalls (``patience``
+    generations without lowering its own best by 1%, or its step below sigma / 20) a new
+    run starts from the stage's starting point with the initial step and twice the
+    population (at most ``MAX_POPSIZE``).  It searches only the ``free`` entries of ``z``.
+
+    A stalled run has settled on a swing that comes close to upright but not close enough
+    (a local minimum of the approach cost); restarting near it with a smaller step, as this
+    search did before, stays in that basin, where a fresh, larger population does not.
+    """
 
     def __init__(
-        self, z0, sigma: float, lam: int, rng, patience: int, run_best: float = math.inf
+        self, z0, sigma: float, lam: int, rng, patience: int, free, run_best: float = math.inf
     ) -> None:
         self.sigma0, self.lam, self.rng, self.patience = sigma, lam, rng, patience
+        self.z0, self.free = np.array(z0, dtype=float), np.asarray(free, dtype=bool)
         self.restarts = 0
-        self.restart(z0)
+        self.restart(lam)
         self.run_best = run_best  # the cost to beat: the stage's starting point's
 
-    def restart(self, z, sigma: float | None = None) -> None:
-        self.es = CMAES(z, self.sigma0 if sigma is None else sigma, self.lam, self.rng)
+    def restart(self, lam: int) -> None:
+        self.lam = lam
+        self.es = CMAES(self.z0[self.free], self.sigma0, lam, self.rng)
         self.run_best, self.stall = math.inf, 0
 
     def ask(self, best_z) -> list[NDArray[np.float64]]:
-        return self.es.ask()
+        out = []
+        for x in self.es.ask():
+            z = self.z0.copy()
+            z[self.free] = x
+            out.append(z)
+        return out
 
     def tell(self, raw, zs, costs, best_z) -> None:
         # The clipped candidate is simulated; CMA-ES is told the raw one with a penalty on
         # its distance outside the box, so that the mean and the step size do not run away
         # along a bound (repair-and-penalize handling).
         outside = np.array([np.sum((r - z) ** 2) for r, z in zip(raw, zs)])
-        self.es.tell(raw, costs + BOUND_PENALTY * outside)
+        self.es.tell([r[self.free] for r in raw], costs + BOUND_PENALTY * outside)
         generation_best = float(costs.min())
-        self.stall = 0 if generation_best < self.run_best - 1e-6 else self.stall + 1
+        improved = generation_best < self.run_best - 0.01 * abs(self.run_best) - 1e-9
+        self.stall = 0 if improved else self.stall + 1
         self.run_best = min(self.run_best, generation_best)
         if self.stall >= self.patience or self.es.sigma < 0.05 * self.sigma0:
             self.restarts += 1
-            self.restart(best_z, self.sigma0 / 2.0)
+            self.restart(min(2 * self.lam, MAX_POPSIZE))
 
     @property
     def sigma(self) -> float:
@@ -229,7 +277,7 @@ def _checked(method, budget, workers, sigma, popsize, d: int) -> tuple[int, int,
     budget, workers = check_search_size(budget, workers)
     if not (math.isfinite(sigma) and sigma > 0):
         raise ValueError(f"sigma must be positive, got {sigma!r}")
-    lam = popsize if popsize is not None else 4 + int(3 * math.log(d))
+    lam = popsize if popsize is not None else DEFAULT_POPSIZE
     lam = check_count("popsize", lam, minimum=2, maximum=MAX_BUDGET, why="rollouts per generation")
     return budget, workers, lam
 
@@ -242,18 +290,19 @@ def policy_search(
     method: str = "cmaes",
     workers: int = 1,
     start: SwitchingPDPolicy | None = None,
-    sigma: float = 0.05,
+    sigma: float = 0.1,
     popsize: int | None = None,
     curriculum: tuple[float, ...] | None = None,
     progress: bool = True,
-    patience: int = 25,
-    polish: int = 30,
+    patience: int = 30,
+    polish: int = 15,
     callback: Callable[[int, float, float, float], None] | None = None,
+    search_ref2: bool = False,
 ) -> SearchResult:
     """Search the switching-PD policy space for a low-cost lift.
 
-    The search runs through a payload continuation: it first learns to lift
-    the lightest payload of ``curriculum``, moves on to the next one only once
+    With a ``curriculum`` the search runs through a payload continuation: it first learns
+    to lift the lightest payload of ``curriculum``, moves on to the next one only once
     a rollout meets the success criterion there, and so on up to the task's
     own payload, each stage starting from the previous stage's successful
     policy.  A stage that spends an eighth of the budget without a success is
@@ -277,28 +326,33 @@ def policy_search(
         this process.
     start : SwitchingPDPolicy, optional
         Starting policy; :func:`initial_policy` by default.
-    sigma : float, default 0.05
+    sigma : float, default 0.1
         Initial step size in normalized units (rad for the postures,
-        decades for the gains, s for the switch time).  Small, because the lift
-        is chaotic in its parameters: around a successful policy, 56% of the
-        perturbations of size 0.01 still succeed, 5% of size 0.03 and none of
-        size 0.1, so larger steps sample the cost at random.
+        decades for the gains, s for the switch time).  With the approach
+        cost (:class:`LiftTask`) 0.1 reaches 6.5 kg directly; under the old
+        end-of-episode cost, which is chaotic in the parameters, only much
+        smaller steps (0.03-0.05) made progress.
     popsize : int, optional
-        Rollouts per generation; ``4 + floor(3 ln d)`` by default (d = 6 n + 1).
+        Rollouts per generation of the first CMA-ES run, ``DEFAULT_POPSIZE``
+        (24) by default; each IPOP restart doubles it.
     curriculum : tuple of float, optional
-        Payloads (kg) of the stages before the task's own; by default
-        :func:`payload_curriculum` of the task's payload; ``()`` for none.
+        Payloads (kg) of the stages before the task's own; by default none
+        (the task's payload is searched directly);
+        :func:`payload_curriculum` gives the 0.5 kg steps used before.
     progress : bool, default True
         Show a tqdm progress bar (on stderr).
-    patience : int, default 25
-        CMA-ES restarts around the stage's best policy after this many
-        generations without improving its own best (or when its step has
-        shrunk below sigma / 20).
-    polish : int, default 30
+    patience : int, default 30
+        CMA-ES restarts (IPOP: from the stage's start, twice the population)
+        after this many generations without lowering its own best by 1% (or
+        when its step has shrunk below sigma / 20).
+    polish : int, default 15
         Once a policy meets the criterion at the task's payload, stop after
         this many generations without improvement (or at the budget).
     callback : callable, optional
         ``callback(evaluations, best_cost, generation_best, step)`` after each generation.
+    search_ref2 : bool, default False
+        Search the second phase's reference posture too; by default it is
+        upright (see :class:`PolicyEncoding`).
 
     Returns
     -------
@@ -311,21 +365,23 @@ def policy_search(
     """
     from tqdm.auto import tqdm
 
-    enc = PolicyEncoding.for_task(task)
+    enc = PolicyEncoding.for_task(task, search_ref2=search_ref2)
     budget, workers, lam = _checked(method, budget, workers, sigma, popsize, enc.size)
     target = task.robot.payload
-    stages = payload_curriculum(target) if curriculum is None else tuple(map(float, curriculum))
+    stages = () if curriculum is None else tuple(map(float, curriculum))
     if any(not (math.isfinite(p) and 0 <= p) for p in stages):
         raise ValueError(f"curriculum payloads must be non-negative, got {list(stages)}")
     rng = np.random.default_rng(seed)
     z0 = enc.clip(
-        PolicyEncoding.for_task(with_payload(task, stages[0] if stages else target)).encode(
-            start if start is not None else initial_policy(task)
-        )
+        PolicyEncoding.for_task(
+            with_payload(task, stages[0] if stages else target), search_ref2=search_ref2
+        ).encode(start if start is not None else initial_policy(task))
     )
     t_start = time.perf_counter()
     bar = tqdm(total=budget, desc=f"lift search ({method})", unit="rollout", disable=not progress)
-    run = _Continuation(task, stages, budget, lam, sigma, patience, polish, method, rng, workers)
+    run = _Continuation(
+        task, stages, budget, lam, sigma, patience, polish, method, rng, workers, search_ref2
+    )
     try:
         run.search(z0, bar, callback)
     except KeyboardInterrupt:
@@ -365,7 +421,9 @@ class _Continuation:
     every stage starts from a policy that lifts a payload close to its own.
     """
 
-    def __init__(self, task, stages, budget, lam, sigma, patience, polish, method, rng, workers):
+    def __init__(
+        self, task, stages, budget, lam, sigma, patience, polish, method, rng, workers, search_ref2
+    ):
         self.task, self.target = task, task.robot.payload
         self.planned = [p for p in stages if p < self.target] + [self.target]
         self.budget, self.lam, self.sigma0 = budget, lam, sigma
@@ -384,9 +442,10 @@ class _Continuation:
         self.restarts = 0
         self.final_z = None
         self.final_cost, self.final_ok = math.inf, False
+        self.search_ref2 = search_ref2
 
-    def _eval(self, zs, task, bar):
-        costs, oks = self.evaluate(zs, task)
+    def _eval(self, zs, task, enc, bar):
+        costs, oks = self.evaluate(zs, task, enc)
         self.evals += len(zs)
         bar.update(len(zs))
         return costs, oks
@@ -432,9 +491,9 @@ class _Continuation:
 
     def _stage(self, task, z_start, final, bar, callback):
         """Search one payload from ``z_start``; returns the best (z, cost, success)."""
-        enc = PolicyEncoding.for_task(task)
+        enc = PolicyEncoding.for_task(task, search_ref2=self.search_ref2)
         best_z = enc.clip(z_start)
-        c, ok = self._eval([best_z], task, bar)
+        c, ok = self._eval([best_z], task, enc, bar)
         best_cost, best_ok = float(c[0]), bool(ok[0])
         if final:
             self._offer(best_z, best_cost, best_ok)
@@ -443,7 +502,7 @@ class _Continuation:
         spent = 0
         if self.method == "cmaes":
             stepper = _RestartingCMAES(
-                best_z, self.sigma0, self.lam, self.rng, self.patience, run_best=best_cost
+                best_z, self.sigma0, self.lam, self.rng, self.patience, enc.free, best_cost
             )
         else:
             stepper = _RandomSteps(self.sigma0, self.lam, self.budget, self.rng)
@@ -458,7 +517,7 @@ class _Continuation:
                 break
             raw = stepper.ask(best_z)
             zs = [enc.clip(z) for z in raw]
-            costs, oks = self._eval(zs, task, bar)
+            costs, oks = self._eval(zs, task, enc, bar)
             spent += len(zs)
             since_best += 1
             # A success replaces a failure; among the same kind, the cheaper one wins.

@@ -13,15 +13,19 @@ Success criterion (:func:`lift_success`)
     ``speed_tol`` (0.2 rad/s).
 
 Cost (:func:`lift_cost`), lower is better
-    ``mean_t^w d(t) + peak_weight * min_t d(t) + hold_weight * mean_hold log(1 + h(t))``
-    where ``d = (U_up - U(q)) / (U_up - U_down)`` is the potential energy
-    still missing, normalized to [0, 1] (its mean, weighted by t, rewards
-    being up at the end and staying there; its minimum rewards swings that
-    come close), and
-    ``h = |e / angle_tol|^2 + |qd / speed_tol|^2`` over the hold window
-    measures how far the end of the episode is from meeting the criterion
-    (it shapes the final, precise part of the task; ``h <= 1`` everywhere
-    implies success).  A lift held exactly upright costs 0.
+    ``approach_weight * min_t log(1 + h(t)) + hold_weight * mean_hold log(1 + h(t))``
+    with ``h = |e / angle_tol|^2 + |qd / speed_tol|^2`` the squared distance, in
+    units of the tolerances, from holding upright (``h <= 1`` over the hold
+    window implies success).  The first term is how close to the upright
+    *state* the arm ever comes: it depends only on the swing up to its closest
+    approach, not on the chaotic fall of a missed catch, so it is a much
+    smoother function of the policy than anything measured at the episode's
+    end; a caught payload stays close, so its minimum is near 0.  The second
+    term shapes the final, precise hold.  A lift held exactly upright costs 0.
+    Optional terms (0 by default): ``energy_weight * mean_t^w d(t) +
+    peak_weight * min_t d(t)`` with ``d = (U_up - U(q)) / (U_up - U_down)`` the
+    potential energy still missing (the cost used before; its t-weighted mean
+    rewards being up at the end) and ``time_weight * t_upright / duration``.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ from ._control import SwitchingPDPolicy
 __all__ = [
     "LiftTask",
     "SuccessReport",
+    "hold_decay_rate",
     "holding_gains",
     "initial_policy",
     "lift_cost",
@@ -72,14 +77,27 @@ class LiftTask:
     hold_weight : float
         Weight of the hold-window term of the cost.
     peak_weight : float
-        Weight of the smallest potential deficit reached (rewards near-miss swings).
+        Weight of the smallest potential deficit reached (rewards near-miss swings); 0 by
+        default (it was 1 with ``energy_weight`` 1, the cost before the approach term).
     approach_weight : float
         Weight of ``min_t log(1 + h(t))`` over the whole episode (rewards passing close to
-        the upright state, slowly); 0 by default.
+        the upright state, slowly); 1 by default, the main term of the cost.
     time_weight : float
         Weight of the time from which the arm stays upright, as a share of the episode
         (the whole episode for a lift that does not get there): favours a faster lift; 0
         by default.
+    energy_weight : float
+        Weight of the t-weighted mean potential deficit ``mean_t^w d(t)``; 0 by default.
+    approach_time_weight : float
+        The approach term is ``min_t [log(1 + h(t)) + approach_time_weight * t / duration]``:
+        an earlier approach is a little better (0.5 by default: arriving 1 s earlier in a
+        5 s episode is worth a 10% smaller distance ``1 + h``), which favours a faster
+        lift and leaves the second phase time to settle before the hold window.
+    hold_rate : float
+        Slowest decay rate, 1/s, that the search accepts for the second phase's hold,
+        linearized at upright (:func:`hold_decay_rate`); 2 /s by default, so that an
+        error of 20 deg decays below 3 deg within a second.  Not part of the cost of a
+        trajectory: :func:`~dynmanip.lift.policy_search` adds a penalty for slower gains.
     """
 
     robot: object
@@ -89,9 +107,12 @@ class LiftTask:
     angle_tol: float = math.radians(3.0)
     speed_tol: float = 0.2
     hold_weight: float = 0.1
-    peak_weight: float = 1.0
-    approach_weight: float = 0.0
+    peak_weight: float = 0.0
+    approach_weight: float = 1.0
     time_weight: float = 0.0
+    energy_weight: float = 0.0
+    approach_time_weight: float = 0.5
+    hold_rate: float = 2.0
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, PlanarChain):
@@ -132,19 +153,27 @@ class LiftTask:
             "hold_s": self.hold,
             "angle_tol_rad": self.angle_tol,
             "speed_tol_rad_s": self.speed_tol,
-            "cost": (
-                "mean_t(t d)/mean_t(t) + "
-                f"{self.peak_weight:g} * min_t d + "
-                f"{self.hold_weight:g} * mean_hold log(1 + |e/angle_tol|^2 + |qd/speed_tol|^2), "
-                "d = (U_up - U)/(U_up - U_down)"
-                + (
-                    f" + {self.approach_weight:g} * min_t log(1 + h(t))"
-                    if self.approach_weight
-                    else ""
-                )
-                + (f" + {self.time_weight:g} * t_upright/duration" if self.time_weight else "")
-            ),
+            "cost": self._cost_formula(),
         }
+
+    def _cost_formula(self) -> str:
+        h = "h = |e/angle_tol|^2 + |qd/speed_tol|^2"
+        terms = [
+            (
+                self.approach_weight,
+                f"min_t [log(1 + h(t)) + {self.approach_time_weight:g} t/duration]"
+                if self.approach_time_weight
+                else "min_t log(1 + h(t))",
+            ),
+            (self.hold_weight, "mean_hold log(1 + h)"),
+            (self.energy_weight, "mean_t(t d)/mean_t(t)"),
+            (self.peak_weight, "min_t d"),
+            (self.time_weight, "t_upright/duration"),
+        ]
+        text = " + ".join(f"{w:g} * {term}" for w, term in terms if w) or "0"
+        if self.energy_weight or self.peak_weight:
+            h += ", d = (U_up - U)/(U_up - U_down)"
+        return f"{text}, {h}"
 
 
 @dataclass(frozen=True)
@@ -252,15 +281,22 @@ def cost_batch(
     deficit = (u_up - potential) / (u_up - u_down)
     window = _hold_window(t, task)
     h = _hold_distance(q[:, window], qd[:, window], task)
-    # Later samples weigh more (weight proportional to t): where the arm is at the end
-    # matters more than how it got there, so a back-swing costs little and a partial
-    # lift that stalls costs a lot.
     w = t / t.sum() if t[-1] > 0 else np.full(len(t), 1.0 / len(t))
     with np.errstate(invalid="ignore", over="ignore"):
-        cost = deficit @ w + task.peak_weight * deficit.min(axis=1)
-        cost += task.hold_weight * np.log1p(h).mean(axis=1)
+        cost = task.hold_weight * np.log1p(h).mean(axis=1)
         if task.approach_weight:
-            cost += task.approach_weight * np.log1p(_hold_distance(q, qd, task)).min(axis=1)
+            # How close to holding upright the arm ever comes: set by the swing up to its
+            # closest approach, not by the chaotic fall after a missed catch.
+            approach = np.log1p(_hold_distance(q, qd, task))
+            if task.approach_time_weight:
+                approach = approach + task.approach_time_weight * (t / task.duration)
+            cost += task.approach_weight * approach.min(axis=1)
+        if task.energy_weight:
+            # Later samples weigh more (weight proportional to t): a back-swing costs
+            # little, a partial lift that stalls costs a lot.
+            cost += task.energy_weight * (deficit @ w)
+        if task.peak_weight:
+            cost += task.peak_weight * deficit.min(axis=1)
         if task.time_weight:
             # The faster lift is the better one: the time from which the arm stays upright
             # (the episode's end for one that does not get there), as a share of the episode.
@@ -302,6 +338,29 @@ def upright_stiffness(task: LiftTask) -> NDArray[np.float64]:
     ]
     K = np.array(cols).T
     return 0.5 * (K + K.T)
+
+
+def hold_decay_rate(
+    task: LiftTask, kp: NDArray[np.float64], kd: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Slowest decay rate of the PD hold at upright, linearized and unsaturated, shape (p,).
+
+    ``kp``, ``kd`` are (p, n) diagonal gains; the rate is ``-max Re(eig(A))`` of
+    ``A = [[0, I], [-M^-1 (Kp + K_g), -M^-1 Kd]]`` in 1/s (negative: unstable).  A
+    slow rate is a catch that settles too slowly for the hold window: a search under
+    no such bound found gains whose slowest rate was 0.76 /s, which took 2 s to creep
+    from 22 deg to 3 deg.
+    """
+    kp, kd = np.atleast_2d(kp), np.atleast_2d(kd)
+    n = task.robot.n
+    Minv = np.linalg.inv(task.robot.mass_matrix(task.q_goal))
+    Kg = upright_stiffness(task)
+    p = kp.shape[0]
+    A = np.zeros((p, 2 * n, 2 * n))
+    A[:, :n, n:] = np.eye(n)
+    A[:, n:, :n] = -Minv @ (kp[:, :, None] * np.eye(n) + Kg)
+    A[:, n:, n:] = -Minv * kd[:, None, :]
+    return -np.linalg.eigvals(A).real.max(axis=1)
 
 
 def holding_gains(task: LiftTask, margin: float = 1.1) -> NDArray[np.float64]:
