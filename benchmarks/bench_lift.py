@@ -60,8 +60,9 @@ def _load() -> str:
 def _run(seed: int, args, tmp: Path) -> dict:
     out = tmp / f"seed{seed}"
     cmd = [
-        sys.executable, "-m", "dynmanip", "lift", "--payload", f"{args.payload:g}",
-        "--seed", str(seed), "--out", str(out), "--workers", str(args.workers), "--quiet",
+        "nice", "-n", str(args.nice), sys.executable, "-m", "dynmanip", "lift",
+        "--payload", f"{args.payload:g}", "--seed", str(seed), "--out", str(out),
+        "--workers", str(args.workers), "--quiet",
     ]  # fmt: skip
     if args.budget is not None:
         cmd += ["--budget", str(args.budget)]
@@ -72,6 +73,7 @@ def _run(seed: int, args, tmp: Path) -> dict:
     if proc.returncode != 0:
         return {"seed": seed, "error": proc.stderr.strip().splitlines()[-1:], "wall_s": wall}
     data = json.loads((out / "policy.json").read_text())
+    moves = motion(out / "policy.json") if args.motion and data["success"] else None
     learn = data["learning"]
     with (out / "learning_curve.csv").open() as fh:
         curve = list(csv.DictReader(fh))
@@ -88,7 +90,42 @@ def _run(seed: int, args, tmp: Path) -> dict:
         "search_s": learn["wall_time_s"],
         "wall_s": wall,
         "upright_s": data["time_upright_s"],
+        "motion": moves,
     }
+
+
+def motion(policy_path: Path) -> dict:
+    """The paper's features in a learned lift: when all actuators first sit at their limits,
+    the kick (peak |x_vel|: its time and its direction from vertical) and the time upright."""
+    from dynmanip.lift import SwitchingPDPolicy
+    from dynmanip.studies.case_c import events, simulate_lift
+
+    study = simulate_lift(SwitchingPDPolicy.from_json(policy_path))
+    ev = events(study)
+    limits = ev["all_at_limits"]
+    return {
+        "all_at_limits_s": None if limits is None else limits["t"],
+        "kick_s": ev["kick"]["t"],
+        "kick_from_vertical_deg": ev["kick"]["x_vel_angle_from_vertical_deg"],
+        "kick_x_vel": ev["kick"]["x_vel_norm"],
+        "upright_s": study.success.time_upright,
+    }
+
+
+def print_motion(rows: list[dict]) -> None:
+    print("| seed | all actuators at limits (s) | kick (s) | kick from vertical (deg) "
+          "| peak x_vel (m/s^2) | upright from (s) |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        m = r.get("motion")
+        if not m:
+            continue
+        lim = "-" if m["all_at_limits_s"] is None else f"{m['all_at_limits_s']:.3f}"
+        up = "-" if m["upright_s"] is None else f"{m['upright_s']:.2f}"
+        print(
+            f"| {r['seed']} | {lim} | {m['kick_s']:.3f} | {m['kick_from_vertical_deg']:.0f} | "
+            f"{m['kick_x_vel']:.0f} | {up} |"
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -98,9 +135,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--budget", type=int, default=None, help="rollouts (the CLI's default)")
     parser.add_argument("--jobs", type=int, default=1, help="seeds run at once (1)")
     parser.add_argument(
+        "--nice", type=int, default=5, help="niceness of the searches (5: the machine is shared)"
+    )
+    parser.add_argument(
         "--workers", type=int, default=os.cpu_count() or 1, help="processes per seed (all cores)"
     )
     parser.add_argument("--json", default=None, help="also write the rows to this file")
+    parser.add_argument(
+        "--keep", default=None, help="write each seed's output folder under this folder"
+    )
+    parser.add_argument(
+        "--motion",
+        action="store_true",
+        help="also simulate each successful policy and print the paper's features of its motion",
+    )
     parser.add_argument(
         "--figure", default=None, help="also draw the learning curves over the seeds (PNG)"
     )
@@ -109,7 +157,9 @@ def main(argv: list[str] | None = None) -> int:
     load_before = _load()
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.jobs) as pool:
-        rows = list(pool.map(lambda s: _run(s, args, Path(tmp)), seeds))
+        where = Path(args.keep) if args.keep else Path(tmp)
+        where.mkdir(parents=True, exist_ok=True)
+        rows = list(pool.map(lambda s: _run(s, args, where), seeds))
     total = time.perf_counter() - t0
     print(f"dynmanip lift --payload {args.payload:g}, budget {args.budget or 'default'}, "
           f"{args.workers} worker(s) per seed, {args.jobs} seed(s) at a time")  # fmt: skip
@@ -139,6 +189,8 @@ def main(argv: list[str] | None = None) -> int:
         f"{platform.release()}, Python {platform.python_version()}; load average before "
         f"{load_before}, after {_load()}"
     )
+    if args.motion:
+        print_motion(rows)
     if args.figure:
         import matplotlib
 

@@ -10,6 +10,7 @@ import pytest
 
 from dynmanip.cli import main
 from dynmanip.lift import (
+    PHASE2_LOG_GAINS,
     LiftTask,
     PolicyEncoding,
     SwitchingPDPolicy,
@@ -100,8 +101,12 @@ def test_task_encoding_fixes_the_second_reference_at_upright(task):
     z = enc.encode(initial_policy(task))
     z[9:12] += 0.3  # a q_ref2 off upright is put back there
     assert np.array_equal(enc.decode(z).q_ref2, task.q_goal)
-    assert enc.free.sum() == enc.size - 3 and not enc.free[9:12].any()
-    free = PolicyEncoding.for_task(task, search_ref2=True)
+    # ... and so are the second phase's gains: 10 parameters are searched, not 19.
+    assert enc.free.sum() == 10 and not enc.free[9:18].any()
+    np.testing.assert_allclose(
+        enc.decode(z).kp2, task.robot.tau_limits * 10 ** np.array(PHASE2_LOG_GAINS[:3])
+    )
+    free = PolicyEncoding.for_task(task, search_ref2=True, search_gains2=True)
     assert free.free.all()
     np.testing.assert_allclose(free.decode(z).q_ref2, task.q_goal + 0.3)
 
@@ -248,18 +253,20 @@ def test_cli_check_non_finite_literal(tmp_path, capsys):
 
 
 def test_short_search_reaches_the_goal_of_an_easier_task():
-    """A 1 kg payload and a 3 s episode (half a second of hold), searched directly from the
-    crude start, which fails: a 240-rollout search must find a policy that meets the 3 deg
-    criterion, and stop there (seeds 1-3 took 61, 85 and 25 rollouts when this was
+    """A 2 kg payload and a 3 s episode (half a second of hold), searched directly from the
+    crude start, which fails: a 480-rollout search must find a policy that meets the 3 deg
+    criterion, and stop there (seeds 1-3 took 457, 169 and 217 rollouts when this was
     written)."""
-    task = LiftTask(chiacchio3(payload=1.0), duration=3.0, hold=0.5)
+    task = LiftTask(chiacchio3(payload=2.0), duration=3.0, hold=0.5)
     assert task.angle_tol == pytest.approx(math.radians(3.0))
     assert not lift_success(rollout(initial_policy(task), task, kinematics=False), task).success
-    res = policy_search(task, budget=240, seed=1, popsize=12, progress=False, polish=0)
+    res = policy_search(task, budget=480, seed=3, popsize=12, progress=False, polish=0)
     assert res.success.success and res.first_success is not None
-    assert res.evaluations < 240  # it stopped at the goal
-    # The policy drives to upright in its second phase, as the encoding fixes it.
+    assert res.evaluations < 480  # it stopped at the goal
+    # The second phase drives to upright with the fixed gains.
     assert np.array_equal(res.policy.q_ref2, task.q_goal)
+    L = task.robot.tau_limits
+    np.testing.assert_allclose(res.policy.kd2, L * 10 ** np.array(PHASE2_LOG_GAINS[3:]))
 
 
 def test_ctrl_c_keeps_the_best_policy_so_far(short_task):

@@ -74,7 +74,7 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from .. import __version__
     from .._validation import MAX_WORKERS
-    from ..lift import LiftTask, check_search_size, policy_search
+    from ..lift import LiftTask, check_search_size, policy_search, static_limits
     from ..report import write_csv
     from ..robot import load_robot
 
@@ -152,10 +152,12 @@ def run(args: argparse.Namespace) -> int:
         f"{report.max_speed:.3f} rad/s over the last {task.hold:g} s) -> {path}"
     )
     if not report.success:
-        heaviest = f"{max(result.lifted):g} kg" if result.lifted else "no payload of the curriculum"
+        lighter = [p for p in result.lifted if p < args.payload]
+        heaviest = f"; the heaviest payload lifted was {max(lighter):g} kg" if lighter else ""
         print(
-            f"no policy found that lifts {args.payload:g} kg within {args.budget} rollouts; "
-            f"the heaviest payload lifted was {heaviest} (try another --seed or a larger --budget)"
+            f"no policy found that lifts {args.payload:g} kg within {args.budget} rollouts"
+            f"{heaviest}: {static_limits(task).describe()} (try another --seed or a larger "
+            "--budget)"
         )
     return 130 if result.interrupted else 0
 

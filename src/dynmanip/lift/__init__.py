@@ -18,7 +18,7 @@ policy); the reproduction of the paper's Figures 5 and 6 is
 from ..robot import wrap_angle
 from ._cmaes import CMAES
 from ._control import POLICY_FORMAT, SwitchingPDPolicy
-from ._encoding import GAIN_LOG_MIN, KD_LOG_MAX, KP_LOG_MAX, PolicyEncoding
+from ._encoding import GAIN_LOG_MIN, KD_LOG_MAX, KP_LOG_MAX, PHASE2_LOG_GAINS, PolicyEncoding
 from ._search import (
     BOUND_PENALTY,
     HOLD_PENALTY,
@@ -30,6 +30,7 @@ from ._search import (
 )
 from ._task import (
     LiftTask,
+    StaticLimits,
     SuccessReport,
     hold_decay_rate,
     holding_gains,
@@ -38,6 +39,7 @@ from ._task import (
     lift_success,
     payload_curriculum,
     rollout,
+    static_limits,
     upright_stiffness,
     with_payload,
 )
@@ -51,9 +53,11 @@ __all__ = [
     "KP_LOG_MAX",
     "LiftTask",
     "METHODS",
+    "PHASE2_LOG_GAINS",
     "POLICY_FORMAT",
     "PolicyEncoding",
     "SearchResult",
+    "StaticLimits",
     "SuccessReport",
     "SwitchingPDPolicy",
     "check_search_size",
@@ -66,6 +70,7 @@ __all__ = [
     "payload_curriculum",
     "policy_search",
     "rollout",
+    "static_limits",
     "upright_stiffness",
     "with_payload",
     "wrap_angle",

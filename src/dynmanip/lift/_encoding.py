@@ -9,6 +9,15 @@ the payload up; the switch time in s, clipped to ``[0, duration]``.  The
 learned policies use raw (not wrapped) position errors, so the reference of
 the base joint also says which way round the arm swings.
 
+The second phase's gains are fixed too unless ``search_gains2=True``
+(``gains2``, by default :data:`PHASE2_LOG_GAINS`, for three joints): the
+second phase is the same switch to "drive everything to upright" for every
+lift, so the search is over the first phase and the switch time only (10
+parameters for three joints instead of 19).  Measured on the 6.5 kg lift with
+the same cost and CMA-ES: searching all 16 parameters (``q_ref2`` fixed),
+seeds 1-6 needed 1000 to more than 6000 rollouts, and some failed within
+6000; with the second phase's gains fixed, a few hundred.
+
 The second phase's reference posture is upright (``ref2``, the task's goal)
 unless the encoding is made with ``search_ref2=True``: a phase 2 that drives
 to upright holds exactly there once it has caught the payload, where a
@@ -28,7 +37,7 @@ from .._validation import check_vector
 from ._control import SwitchingPDPolicy
 from ._task import LiftTask, holding_gains
 
-__all__ = ["GAIN_LOG_MIN", "KD_LOG_MAX", "KP_LOG_MAX", "PolicyEncoding"]
+__all__ = ["GAIN_LOG_MIN", "KD_LOG_MAX", "KP_LOG_MAX", "PHASE2_LOG_GAINS", "PolicyEncoding"]
 
 GAIN_LOG_MIN = -1.5
 KP_LOG_MAX = 1.7
@@ -39,6 +48,16 @@ The derivative gains stop at ``10 L_j`` so that the sampled PD loop stays
 stable at ``dt = 1 ms`` (``K_d dt (M^-1)_jj < 2`` for the 6.5 kg payload);
 stiffer derivative gains would only make the torque chatter between its
 limits at the control rate."""
+
+PHASE2_LOG_GAINS = (1.7, 0.94, 1.67, 0.57, 0.46, 0.89)
+"""The second phase's gains of a three-joint lift, ``log10(kp2 / L)`` then ``log10(kd2 / L)``.
+
+Those of the 6.5 kg policy the full 19-parameter search found (seed 3, the policy
+shipped before), rounded: kp2 = 5012/261/187 N m/rad, kd2 = 372/87/31 N m s/rad for
+the 100/30/4 N m limits.  Joint 1 is stiff enough to act bang-bang towards upright,
+and the hold they give settles at 2.3 to 3.1 /s (:func:`~dynmanip.lift.hold_decay_rate`)
+for every payload from 0 to 8 kg; ``kp2`` stays above :func:`~dynmanip.lift.holding_gains`
+(clipped up to it where it is not)."""
 
 
 @dataclass(frozen=True)
@@ -52,24 +71,35 @@ class PolicyEncoding:
     duration: float
     kp2_min: NDArray[np.float64] | None = None
     ref2: NDArray[np.float64] | None = None
+    gains2: NDArray[np.float64] | None = None
 
     @classmethod
-    def for_task(cls, task: LiftTask, *, search_ref2: bool = False) -> PolicyEncoding:
-        """The encoding used for ``task``, with :func:`holding_gains` as the floor of ``kp2``
-        and the second reference posture fixed at upright (unless ``search_ref2``)."""
+    def for_task(
+        cls, task: LiftTask, *, search_ref2: bool = False, search_gains2: bool = False
+    ) -> PolicyEncoding:
+        """The encoding used for ``task``, with :func:`holding_gains` as the floor of ``kp2``,
+        the second reference posture fixed at upright (unless ``search_ref2``) and the second
+        phase's gains at :data:`PHASE2_LOG_GAINS` (unless ``search_gains2``, or the arm does
+        not have three joints)."""
+        n = task.robot.n
+        fixed_gains = not search_gains2 and 2 * n == len(PHASE2_LOG_GAINS)
         return cls(
             np.asarray(task.robot.tau_limits, dtype=float),
             task.duration,
             holding_gains(task),
             None if search_ref2 else np.array(task.q_goal, dtype=float),
+            np.array(PHASE2_LOG_GAINS) if fixed_gains else None,
         )
 
     @property
     def free(self) -> NDArray[np.bool_]:
-        """Which entries of ``z`` are searched, shape (6 n + 1,) (not a fixed ``q_ref2``)."""
+        """Which entries of ``z`` are searched, shape (6 n + 1,): not a fixed ``q_ref2`` or
+        fixed second-phase gains."""
         mask = np.ones(self.size, dtype=bool)
         if self.ref2 is not None:
             mask[3 * self.n : 4 * self.n] = False
+        if self.gains2 is not None:
+            mask[4 * self.n : 6 * self.n] = False
         return mask
 
     @property
@@ -89,6 +119,8 @@ class PolicyEncoding:
     def clip(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
         n = self.n
         z = np.array(z, dtype=float)
+        if self.gains2 is not None:
+            z[4 * n : 6 * n] = self.gains2
         bounds = (
             (1, GAIN_LOG_MIN, KP_LOG_MAX),
             (2, GAIN_LOG_MIN, KD_LOG_MAX),

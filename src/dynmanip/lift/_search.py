@@ -298,6 +298,7 @@ def policy_search(
     polish: int = 15,
     callback: Callable[[int, float, float, float], None] | None = None,
     search_ref2: bool = False,
+    search_gains2: bool = False,
 ) -> SearchResult:
     """Search the switching-PD policy space for a low-cost lift.
 
@@ -353,6 +354,9 @@ def policy_search(
     search_ref2 : bool, default False
         Search the second phase's reference posture too; by default it is
         upright (see :class:`PolicyEncoding`).
+    search_gains2 : bool, default False
+        Search the second phase's gains too; by default they are
+        :data:`~dynmanip.lift.PHASE2_LOG_GAINS` (for three joints).
 
     Returns
     -------
@@ -365,7 +369,8 @@ def policy_search(
     """
     from tqdm.auto import tqdm
 
-    enc = PolicyEncoding.for_task(task, search_ref2=search_ref2)
+    fixed = {"search_ref2": search_ref2, "search_gains2": search_gains2}
+    enc = PolicyEncoding.for_task(task, **fixed)
     budget, workers, lam = _checked(method, budget, workers, sigma, popsize, enc.size)
     target = task.robot.payload
     stages = () if curriculum is None else tuple(map(float, curriculum))
@@ -374,13 +379,13 @@ def policy_search(
     rng = np.random.default_rng(seed)
     z0 = enc.clip(
         PolicyEncoding.for_task(
-            with_payload(task, stages[0] if stages else target), search_ref2=search_ref2
+            with_payload(task, stages[0] if stages else target), **fixed
         ).encode(start if start is not None else initial_policy(task))
     )
     t_start = time.perf_counter()
     bar = tqdm(total=budget, desc=f"lift search ({method})", unit="rollout", disable=not progress)
     run = _Continuation(
-        task, stages, budget, lam, sigma, patience, polish, method, rng, workers, search_ref2
+        task, stages, budget, lam, sigma, patience, polish, method, rng, workers, fixed
     )
     try:
         run.search(z0, bar, callback)
@@ -422,7 +427,7 @@ class _Continuation:
     """
 
     def __init__(
-        self, task, stages, budget, lam, sigma, patience, polish, method, rng, workers, search_ref2
+        self, task, stages, budget, lam, sigma, patience, polish, method, rng, workers, fixed
     ):
         self.task, self.target = task, task.robot.payload
         self.planned = [p for p in stages if p < self.target] + [self.target]
@@ -442,7 +447,7 @@ class _Continuation:
         self.restarts = 0
         self.final_z = None
         self.final_cost, self.final_ok = math.inf, False
-        self.search_ref2 = search_ref2
+        self.fixed = fixed  # which parts of the policy the encoding fixes
 
     def _eval(self, zs, task, enc, bar):
         costs, oks = self.evaluate(zs, task, enc)
@@ -491,7 +496,7 @@ class _Continuation:
 
     def _stage(self, task, z_start, final, bar, callback):
         """Search one payload from ``z_start``; returns the best (z, cost, success)."""
-        enc = PolicyEncoding.for_task(task, search_ref2=self.search_ref2)
+        enc = PolicyEncoding.for_task(task, **self.fixed)
         best_z = enc.clip(z_start)
         c, ok = self._eval([best_z], task, enc, bar)
         best_cost, best_ok = float(c[0]), bool(ok[0])

@@ -43,6 +43,7 @@ from ._control import SwitchingPDPolicy
 
 __all__ = [
     "LiftTask",
+    "StaticLimits",
     "SuccessReport",
     "hold_decay_rate",
     "holding_gains",
@@ -51,6 +52,7 @@ __all__ = [
     "lift_success",
     "payload_curriculum",
     "rollout",
+    "static_limits",
     "upright_stiffness",
     "with_payload",
 ]
@@ -373,6 +375,50 @@ def holding_gains(task: LiftTask, margin: float = 1.1) -> NDArray[np.float64]:
     gains that hold.)  The search keeps ``kp2`` above this floor.
     """
     return margin * np.maximum(-np.diag(upright_stiffness(task)), 0.0)
+
+
+@dataclass(frozen=True)
+class StaticLimits:
+    """What the torque limits allow statically, for the lift's failure messages.
+
+    Attributes
+    ----------
+    base_torque_horizontal : float
+        Torque joint 1 needs to hold the stretched arm horizontal, N m.
+    base_limit : float
+        Joint 1's torque limit, N m.
+    top_tilt_deg : float
+        Largest tilt of the last link from vertical (the other links upright) at which
+        the last joint can still hold it and the payload, deg (90: any tilt).
+    top_limit : float
+        The last joint's torque limit, N m.
+    """
+
+    base_torque_horizontal: float
+    base_limit: float
+    top_tilt_deg: float
+    top_limit: float
+
+    def describe(self) -> str:
+        return (
+            f"joint 1 needs {self.base_torque_horizontal:.0f} N m to hold the arm horizontal "
+            f"(limit {self.base_limit:g} N m), and the last joint ({self.top_limit:g} N m) can "
+            f"hold the top link only within {self.top_tilt_deg:.1f} deg of vertical"
+        )
+
+
+def static_limits(task: LiftTask) -> StaticLimits:
+    """The static torques that make a lift hard (see :class:`StaticLimits`)."""
+    robot = task.robot
+    n = robot.n
+    horizontal = np.zeros(n)
+    base = float(abs(robot.gravity_torque(horizontal)[0]))
+    # The last link's gravity torque about its joint at tilt a is g b_n sin(a), b_n its lever.
+    lever = robot.masses[-1] * robot.lengths[-1] / 2 + robot.payload * robot.lengths[-1]
+    top = float(robot.tau_limits[-1])
+    ratio = top / (robot.gravity * lever) if lever > 0 else math.inf
+    tilt = 90.0 if ratio >= 1 else math.degrees(math.asin(ratio))
+    return StaticLimits(base, float(robot.tau_limits[0]), tilt, top)
 
 
 def initial_policy(task: LiftTask) -> SwitchingPDPolicy:
