@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import math
 import os
 import platform
 import subprocess
@@ -152,7 +151,25 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--figure", default=None, help="also draw the learning curves over the seeds (PNG)"
     )
+    parser.add_argument(
+        "--from-json",
+        default=None,
+        help="no searches: print the table and draw the figure from a --json file of a run",
+    )
     args = parser.parse_args(argv)
+    if args.from_json:
+        rows = json.loads(Path(args.from_json).read_text())
+    else:
+        rows = _run_all(args)
+    _print(rows, args)
+    if args.figure:
+        _figure(rows, args)
+    if args.json and not args.from_json:
+        Path(args.json).write_text(json.dumps(rows, indent=2))
+    return 0 if all(r.get("success") for r in rows) else 1
+
+
+def _run_all(args) -> list[dict]:
     seeds = _seeds(args.seeds)
     load_before = _load()
     t0 = time.perf_counter()
@@ -160,9 +177,24 @@ def main(argv: list[str] | None = None) -> int:
         where = Path(args.keep) if args.keep else Path(tmp)
         where.mkdir(parents=True, exist_ok=True)
         rows = list(pool.map(lambda s: _run(s, args, where), seeds))
-    total = time.perf_counter() - t0
-    print(f"dynmanip lift --payload {args.payload:g}, budget {args.budget or 'default'}, "
-          f"{args.workers} worker(s) per seed, {args.jobs} seed(s) at a time")  # fmt: skip
+    run = {
+        "total_s": time.perf_counter() - t0,
+        "machine": f"{_cpu()}, {os.cpu_count()} logical cores, {platform.system()} "
+        f"{platform.release()}, Python {platform.python_version()}",
+        "load_before": load_before,
+        "load_after": _load(),
+        "header": f"dynmanip lift --payload {args.payload:g}, budget "
+        f"{args.budget or 'default'}, {args.workers} worker(s) per seed, {args.jobs} seed(s) "
+        "at a time",
+    }
+    for r in rows:
+        r["run"] = run
+    return rows
+
+
+def _print(rows: list[dict], args) -> None:
+    run = rows[0]["run"]
+    print(run["header"])
     print("| seed | success | max error (deg) | max speed (rad/s) | rollouts | first success "
           "| wall (s) | ms/rollout | upright from (s) | heaviest lifted (kg) |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -182,36 +214,43 @@ def main(argv: list[str] | None = None) -> int:
     walls = sorted(r["wall_s"] for r in rows)
     print(
         f"{len(ok)}/{len(rows)} seeds succeed; wall time median {walls[len(walls) // 2]:.0f} s, "
-        f"max {walls[-1]:.0f} s; total {total:.0f} s"
+        f"max {walls[-1]:.0f} s; total {run['total_s']:.0f} s"
     )
     print(
-        f"machine: {_cpu()}, {os.cpu_count()} logical cores, {platform.system()} "
-        f"{platform.release()}, Python {platform.python_version()}; load average before "
-        f"{load_before}, after {_load()}"
+        f"machine: {run['machine']}; load average before {run['load_before']}, after "
+        f"{run['load_after']}"
     )
-    if args.motion:
+    if any(r.get("motion") for r in rows):
         print_motion(rows)
-    if args.figure:
-        import matplotlib
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
 
-        from dynmanip.plotting import plot_learning_curves
+def _figure(rows: list[dict], args) -> None:
+    import matplotlib
 
-        fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
-        plot_learning_curves([r["curve"] for r in rows if "curve" in r], ax=a)
-        a.set_title("(a) best cost at the payload being learned")
-        plot_learning_curves(
-            [r["stage"] for r in rows if "stage" in r], ylabel="payload (kg)", log=False, ax=b
-        )
-        b.set_title(f"(b) payload being learned (target {args.payload:g} kg)")
-        fig.suptitle(f"lift search, seeds {args.seeds}, budget {args.budget or 'default'}")
-        fig.tight_layout()
-        fig.savefig(args.figure, dpi=120)
-    if args.json:
-        Path(args.json).write_text(json.dumps(rows, indent=2))
-    return 0 if len(ok) == len(rows) and not math.isnan(total) else 1
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from dynmanip.plotting import plot_learning_curves
+
+    done = [r for r in rows if "curve" in r]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
+    plot_learning_curves([r["curve"] for r in done], ax=a)
+    a.set_title("(a) best search cost so far")
+    # (b) the share of seeds whose search has met the criterion, against rollouts
+    top = max(r["rollouts"] for r in done)
+    grid = np.linspace(0, top, 400)
+    firsts = [r["first_success"] for r in done]
+    share = [np.mean([f is not None and f <= g for f in firsts]) for g in grid]
+    b.step(grid, 100 * np.array(share), where="post", color="C0")
+    b.set_xlabel("rollouts")
+    b.set_ylabel("seeds that met the criterion (%)")
+    b.set_ylim(0, 105)
+    b.grid(alpha=0.3)
+    b.set_title(f"(b) seeds lifting {args.payload:g} kg within 3 deg, 0.2 rad/s")
+    fig.suptitle(f"lift search, {len(done)} seeds, {rows[0]['run']['header']}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(args.figure, dpi=120)
 
 
 if __name__ == "__main__":

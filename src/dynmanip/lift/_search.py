@@ -348,7 +348,7 @@ def policy_search(
         when its step has shrunk below sigma / 20).
     polish : int, default 15
         Once a policy meets the criterion at the task's payload, stop after
-        this many generations without improvement (or at the budget).
+        this many generations without lowering its cost by 1% (or at the budget).
     callback : callable, optional
         ``callback(evaluations, best_cost, generation_best, step)`` after each generation.
     search_ref2 : bool, default False
@@ -529,8 +529,10 @@ class _Continuation:
             key = np.where(oks, costs, costs + 1e6)
             i = int(np.argmin(key))
             if (oks[i] and not best_ok) or (oks[i] == best_ok and costs[i] < best_cost):
+                # Polishing a success goes on while it gains more than 1% per generation.
+                if not (best_ok and costs[i] > 0.99 * best_cost):
+                    since_best = 0
                 best_cost, best_z, best_ok = float(costs[i]), zs[i], bool(oks[i])
-                since_best = 0
                 if final:
                     self._offer(best_z, best_cost, best_ok)
             stepper.tell(raw, zs, costs, best_z)
