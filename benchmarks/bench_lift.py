@@ -65,6 +65,8 @@ def _run(seed: int, args, tmp: Path) -> dict:
     ]  # fmt: skip
     if args.budget is not None:
         cmd += ["--budget", str(args.budget)]
+    if args.method is not None:
+        cmd += ["--method", args.method]
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
@@ -133,6 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--payload", type=float, default=6.5, help="payload in kg (6.5)")
     parser.add_argument("--budget", type=int, default=None, help="rollouts (the CLI's default)")
     parser.add_argument("--jobs", type=int, default=1, help="seeds run at once (1)")
+    parser.add_argument("--method", default=None, help="search method (the CLI's default)")
     parser.add_argument(
         "--nice", type=int, default=5, help="niceness of the searches (5: the machine is shared)"
     )
@@ -183,7 +186,9 @@ def _run_all(args) -> list[dict]:
         f"{platform.release()}, Python {platform.python_version()}",
         "load_before": load_before,
         "load_after": _load(),
-        "header": f"dynmanip lift --payload {args.payload:g}, budget "
+        "header": f"dynmanip lift --payload {args.payload:g}"
+        + (f" --method {args.method}" if args.method else "")
+        + ", budget "
         f"{args.budget or 'default'}, {args.workers} worker(s) per seed, {args.jobs} seed(s) "
         "at a time",
     }

@@ -172,6 +172,10 @@ def test_search_bad_arguments(short_task, kwargs, match):
 def test_task_needs_planar_robot_and_sane_window():
     with pytest.raises(ValueError, match="hold"):
         LiftTask(chiacchio3(), duration=1.0, hold=2.0)
+    with pytest.raises(ValueError, match="hold_rate must be a finite non-negative number"):
+        LiftTask(chiacchio3(), hold_rate=-1.0)
+    with pytest.raises(ValueError, match="approach_time_weight"):
+        LiftTask(chiacchio3(), approach_time_weight=math.nan)
 
 
 # ----------------------------------------------------------------------- CLI
@@ -191,7 +195,27 @@ def test_cli_lift_writes_policy_with_provenance(tmp_path, capsys):
     p = SwitchingPDPolicy.from_json(out / "policy.json")
     assert p.n == 3
     assert (out / "learning_curve.csv").exists()
-    assert "rollouts" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "rollouts" in printed
+    # Three rollouts do not lift 6.5 kg: the CLI says so, and what makes the lift hard.
+    assert "does NOT meet" in printed and "no policy found that lifts 6.5 kg" in printed
+    assert "can hold the top link only within 6.9 deg of vertical" in printed
+
+
+def test_static_limits_are_the_gravity_torques_of_the_stretched_arm():
+    from dynmanip.lift import static_limits
+    from dynmanip.robot import CHIACCHIO3_LENGTHS, CHIACCHIO3_MASSES
+
+    ls, m, g, mp = np.array(CHIACCHIO3_LENGTHS), np.array(CHIACCHIO3_MASSES), 9.81, 6.5
+    # joint 1 holds every body at its horizontal distance from the base
+    centres = np.cumsum(ls) - ls / 2
+    base = g * (m @ centres + mp * ls.sum())
+    lim = static_limits(LiftTask(chiacchio3(payload=mp)))
+    assert lim.base_torque_horizontal == pytest.approx(base, rel=1e-6)
+    # the last joint holds link 3 and the payload tilted by a: 4 = g (m3 l3 / 2 + mp l3) sin a
+    tilt = math.degrees(math.asin(4.0 / (g * (m[2] * ls[2] / 2 + mp * ls[2]))))
+    assert lim.top_tilt_deg == pytest.approx(tilt, rel=1e-9) and 6.8 < tilt < 7.0
+    assert static_limits(LiftTask(chiacchio3(payload=0.0))).top_tilt_deg == 90.0
 
 
 def _one_error_line(capsys):

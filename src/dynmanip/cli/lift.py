@@ -55,7 +55,8 @@ def register(sub) -> None:
         "--budget",
         type=count_arg("--budget"),
         default=4000,
-        help="rollouts to spend on the search (4000; rounded up to whole generations; at most "
+        help="largest number of rollouts to spend (4000; the search stops earlier once it has "
+        "met the criterion and polished the policy; rounded up to whole generations; at most "
         "1000000)",
     )
     parser.add_argument(

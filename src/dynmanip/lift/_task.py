@@ -121,6 +121,8 @@ class LiftTask:
             raise ValueError("the lift task needs a planar chain (e.g. chiacchio3)")
         for name in ("duration", "dt", "hold", "angle_tol", "speed_tol"):
             check_number(name, getattr(self, name), positive=True)
+        for name in ("approach_time_weight", "hold_rate"):
+            check_number(name, getattr(self, name), minimum=0)
         if self.hold > self.duration:
             raise ValueError(f"hold ({self.hold} s) must not exceed duration ({self.duration} s)")
 
