@@ -60,7 +60,7 @@ def test_shipped_policy_metadata_matches_its_simulation(study):
     meta = study.policy.metadata
     assert meta["payload_kg"] == 6.5
     assert meta["learning"]["command"].startswith("dynmanip lift --payload 6.5 --seed ")
-    assert meta["learning"]["seed"] == 9 and meta["learning"]["budget"] == 4000
+    assert meta["learning"]["seed"] == 3 and meta["learning"]["budget"] == 4000
     assert meta["success"] is lift_success(study.trajectory, study.task).success
     assert meta["cost"] == pytest.approx(study.cost, rel=1e-9)
 

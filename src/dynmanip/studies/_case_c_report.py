@@ -105,7 +105,12 @@ def comparison(study, ev: dict) -> list[Check]:
             ),
             tolerance="kinetic energy < 10% of its value at the kick",
             passed=bool(low and low["kinetic"] < 0.1 * low["kinetic_at_kick"]),
-            note="our timing differs: the learned swing is slower than the paper's",
+            note=(
+                f"our timing differs: the back-swing tops out at {low['t']:.2f} s, the "
+                f"paper's at {CASE_C_TIMES['low_velocity']} s"
+                if low and abs(low["t"] - CASE_C_TIMES["low_velocity"]) > 0.2
+                else ""
+            ),
         )
     )
     down = ev["downward"]
@@ -175,6 +180,12 @@ def comparison(study, ev: dict) -> list[Check]:
             ),
             tolerance="more than half the potential gained comes from kinetic energy",
             passed=bool(tf and tf["share_from_kinetic"] and tf["share_from_kinetic"] > 0.5),
+            note=(
+                f"{tf['share_from_kinetic']:.0%} of the potential gained comes from kinetic "
+                "energy: the actuators keep pushing after the kick"
+                if tf and tf["share_from_kinetic"] is not None and tf["share_from_kinetic"] <= 0.5
+                else ""
+            ),
         )
     )
     r_med = float(np.median(an.radius))
