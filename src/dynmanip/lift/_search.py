@@ -188,19 +188,40 @@ class _Rollouts:
 
 
 class _RandomSteps:
-    """The (1 + lambda) random search: Gaussian steps around the best, decaying geometrically
-    to 1/20 of sigma over the budget."""
+    """The (1 + lambda) random search: Gaussian steps around its run's best, decaying
+    geometrically to 1/20 of sigma over the budget; a run that lowers its best by less than
+    1% in ``patience`` generations starts again from the stage's start with the initial step
+    (without the restart one seed in ten of the 6.5 kg lift spent its whole budget in the
+    basin it first found)."""
 
-    def __init__(self, sigma: float, lam: int, budget: int, rng) -> None:
-        self.step, self.lam, self.rng = sigma, lam, rng
+    def __init__(self, z0, sigma: float, lam: int, budget: int, rng, patience: int) -> None:
+        self.sigma0, self.lam, self.rng, self.patience = sigma, lam, rng, patience
+        self.z0 = np.array(z0, dtype=float)
         self.decay = 0.05 ** (lam / max(budget, 1))
         self.restarts = 0
+        self.step = sigma
+        self._restart()
+
+    def _restart(self) -> None:
+        self.center, self.run_best, self.stall = self.z0.copy(), math.inf, 0
+        self.step = self.sigma0
 
     def ask(self, best_z) -> list[NDArray[np.float64]]:
-        return [best_z + self.step * self.rng.standard_normal(best_z.size) for _ in range(self.lam)]
+        z = self.center
+        return [z + self.step * self.rng.standard_normal(z.size) for _ in range(self.lam)]
 
     def tell(self, raw, zs, costs, best_z) -> None:
+        i = int(np.argmin(costs))
+        if costs[i] < self.run_best:
+            improved = costs[i] < self.run_best - 0.01 * abs(self.run_best) - 1e-9
+            self.center, self.run_best = zs[i], float(costs[i])
+            self.stall = 0 if improved else self.stall + 1
+        else:
+            self.stall += 1
         self.step *= self.decay
+        if self.stall >= self.patience:
+            self.restarts += 1
+            self._restart()
 
     @property
     def sigma(self) -> float:
@@ -510,7 +531,9 @@ class _Continuation:
                 best_z, self.sigma0, self.lam, self.rng, self.patience, enc.free, best_cost
             )
         else:
-            stepper = _RandomSteps(self.sigma0, self.lam, self.budget, self.rng)
+            stepper = _RandomSteps(
+                best_z, self.sigma0, self.lam, self.budget, self.rng, self.patience
+            )
         since_best = 0
         # The task's own payload is split too when it follows other stages; once it is
         # lifted, the rest of the budget polishes the lift.
