@@ -12,8 +12,11 @@ Run (from the repository root)::
     PYTHONPATH=src python benchmarks/bench_lift.py --seeds 1-10
 
 ``--jobs J`` runs J seeds at once (each with ``--workers W`` processes); the
-default, one seed at a time on all cores, is how the wall times in
-docs/case-c.md are measured.  Not part of the test suite.
+wall times in docs/case-c.md are measured with ``--jobs 2 --workers 1`` (one
+core per seed).  ``--motion`` adds the paper's features of each learned lift,
+``--method`` picks the search method, ``--keep DIR`` keeps each seed's output
+folder, ``--json``/``--from-json`` save the rows and re-print (and re-draw)
+from them.  Not part of the test suite.
 """
 
 from __future__ import annotations
