@@ -12,8 +12,11 @@ Run (from the repository root)::
     PYTHONPATH=src python benchmarks/bench_lift.py --seeds 1-10
 
 ``--jobs J`` runs J seeds at once (each with ``--workers W`` processes); the
-default, one seed at a time on all cores, is how the wall times in
-docs/case-c.md are measured.  Not part of the test suite.
+wall times in docs/case-c.md are measured with ``--jobs 2 --workers 1`` (one
+core per seed).  ``--motion`` adds the paper's features of each learned lift,
+``--method`` picks the search method, ``--keep DIR`` keeps each seed's output
+folder, ``--json``/``--from-json`` save the rows and re-print (and re-draw)
+from them.  Not part of the test suite.
 """
 
 from __future__ import annotations
@@ -21,7 +24,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import math
 import os
 import platform
 import subprocess
@@ -60,11 +62,14 @@ def _load() -> str:
 def _run(seed: int, args, tmp: Path) -> dict:
     out = tmp / f"seed{seed}"
     cmd = [
-        sys.executable, "-m", "dynmanip", "lift", "--payload", f"{args.payload:g}",
-        "--seed", str(seed), "--out", str(out), "--workers", str(args.workers), "--quiet",
+        "nice", "-n", str(args.nice), sys.executable, "-m", "dynmanip", "lift",
+        "--payload", f"{args.payload:g}", "--seed", str(seed), "--out", str(out),
+        "--workers", str(args.workers), "--quiet",
     ]  # fmt: skip
     if args.budget is not None:
         cmd += ["--budget", str(args.budget)]
+    if args.method is not None:
+        cmd += ["--method", args.method]
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
@@ -72,6 +77,7 @@ def _run(seed: int, args, tmp: Path) -> dict:
     if proc.returncode != 0:
         return {"seed": seed, "error": proc.stderr.strip().splitlines()[-1:], "wall_s": wall}
     data = json.loads((out / "policy.json").read_text())
+    moves = motion(out / "policy.json") if args.motion and data["success"] else None
     learn = data["learning"]
     with (out / "learning_curve.csv").open() as fh:
         curve = list(csv.DictReader(fh))
@@ -88,7 +94,42 @@ def _run(seed: int, args, tmp: Path) -> dict:
         "search_s": learn["wall_time_s"],
         "wall_s": wall,
         "upright_s": data["time_upright_s"],
+        "motion": moves,
     }
+
+
+def motion(policy_path: Path) -> dict:
+    """The paper's features in a learned lift: when all actuators first sit at their limits,
+    the kick (peak |x_vel|: its time and its direction from vertical) and the time upright."""
+    from dynmanip.lift import SwitchingPDPolicy
+    from dynmanip.studies.case_c import events, simulate_lift
+
+    study = simulate_lift(SwitchingPDPolicy.from_json(policy_path))
+    ev = events(study)
+    limits = ev["all_at_limits"]
+    return {
+        "all_at_limits_s": None if limits is None else limits["t"],
+        "kick_s": ev["kick"]["t"],
+        "kick_from_vertical_deg": ev["kick"]["x_vel_angle_from_vertical_deg"],
+        "kick_x_vel": ev["kick"]["x_vel_norm"],
+        "upright_s": study.success.time_upright,
+    }
+
+
+def print_motion(rows: list[dict]) -> None:
+    print("| seed | all actuators at limits (s) | kick (s) | kick from vertical (deg) "
+          "| peak x_vel (m/s^2) | upright from (s) |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
+    for r in rows:
+        m = r.get("motion")
+        if not m:
+            continue
+        lim = "-" if m["all_at_limits_s"] is None else f"{m['all_at_limits_s']:.3f}"
+        up = "-" if m["upright_s"] is None else f"{m['upright_s']:.2f}"
+        print(
+            f"| {r['seed']} | {lim} | {m['kick_s']:.3f} | {m['kick_from_vertical_deg']:.0f} | "
+            f"{m['kick_x_vel']:.0f} | {up} |"
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -97,22 +138,71 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--payload", type=float, default=6.5, help="payload in kg (6.5)")
     parser.add_argument("--budget", type=int, default=None, help="rollouts (the CLI's default)")
     parser.add_argument("--jobs", type=int, default=1, help="seeds run at once (1)")
+    parser.add_argument("--method", default=None, help="search method (the CLI's default)")
+    parser.add_argument(
+        "--nice", type=int, default=5, help="niceness of the searches (5: the machine is shared)"
+    )
     parser.add_argument(
         "--workers", type=int, default=os.cpu_count() or 1, help="processes per seed (all cores)"
     )
     parser.add_argument("--json", default=None, help="also write the rows to this file")
     parser.add_argument(
+        "--keep", default=None, help="write each seed's output folder under this folder"
+    )
+    parser.add_argument(
+        "--motion",
+        action="store_true",
+        help="also simulate each successful policy and print the paper's features of its motion",
+    )
+    parser.add_argument(
         "--figure", default=None, help="also draw the learning curves over the seeds (PNG)"
     )
+    parser.add_argument(
+        "--from-json",
+        default=None,
+        help="no searches: print the table and draw the figure from a --json file of a run",
+    )
     args = parser.parse_args(argv)
+    if args.from_json:
+        rows = json.loads(Path(args.from_json).read_text())
+    else:
+        rows = _run_all(args)
+    _print(rows, args)
+    if args.figure:
+        _figure(rows, args)
+    if args.json and not args.from_json:
+        Path(args.json).write_text(json.dumps(rows, indent=2))
+    return 0 if all(r.get("success") for r in rows) else 1
+
+
+def _run_all(args) -> list[dict]:
     seeds = _seeds(args.seeds)
     load_before = _load()
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.jobs) as pool:
-        rows = list(pool.map(lambda s: _run(s, args, Path(tmp)), seeds))
-    total = time.perf_counter() - t0
-    print(f"dynmanip lift --payload {args.payload:g}, budget {args.budget or 'default'}, "
-          f"{args.workers} worker(s) per seed, {args.jobs} seed(s) at a time")  # fmt: skip
+        where = Path(args.keep) if args.keep else Path(tmp)
+        where.mkdir(parents=True, exist_ok=True)
+        rows = list(pool.map(lambda s: _run(s, args, where), seeds))
+    run = {
+        "total_s": time.perf_counter() - t0,
+        "machine": f"{_cpu()}, {os.cpu_count()} logical cores, {platform.system()} "
+        f"{platform.release()}, Python {platform.python_version()}",
+        "load_before": load_before,
+        "load_after": _load(),
+        "header": f"dynmanip lift --payload {args.payload:g}"
+        + (f" --method {args.method}" if args.method else "")
+        + ", budget "
+        f"{args.budget or 'default'}, {args.workers} worker(s) per seed, {args.jobs} seed(s) "
+        "at a time",
+    }
+    for r in rows:
+        r["run"] = run
+    return rows
+
+
+def _print(rows: list[dict], args) -> None:
+    run = rows[0]["run"]
+    print(run["header"])
     print("| seed | success | max error (deg) | max speed (rad/s) | rollouts | first success "
           "| wall (s) | ms/rollout | upright from (s) | heaviest lifted (kg) |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -132,34 +222,43 @@ def main(argv: list[str] | None = None) -> int:
     walls = sorted(r["wall_s"] for r in rows)
     print(
         f"{len(ok)}/{len(rows)} seeds succeed; wall time median {walls[len(walls) // 2]:.0f} s, "
-        f"max {walls[-1]:.0f} s; total {total:.0f} s"
+        f"max {walls[-1]:.0f} s; total {run['total_s']:.0f} s"
     )
     print(
-        f"machine: {_cpu()}, {os.cpu_count()} logical cores, {platform.system()} "
-        f"{platform.release()}, Python {platform.python_version()}; load average before "
-        f"{load_before}, after {_load()}"
+        f"machine: {run['machine']}; load average before {run['load_before']}, after "
+        f"{run['load_after']}"
     )
-    if args.figure:
-        import matplotlib
+    if any(r.get("motion") for r in rows):
+        print_motion(rows)
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
 
-        from dynmanip.plotting import plot_learning_curves
+def _figure(rows: list[dict], args) -> None:
+    import matplotlib
 
-        fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
-        plot_learning_curves([r["curve"] for r in rows if "curve" in r], ax=a)
-        a.set_title("(a) best cost at the payload being learned")
-        plot_learning_curves(
-            [r["stage"] for r in rows if "stage" in r], ylabel="payload (kg)", log=False, ax=b
-        )
-        b.set_title(f"(b) payload being learned (target {args.payload:g} kg)")
-        fig.suptitle(f"lift search, seeds {args.seeds}, budget {args.budget or 'default'}")
-        fig.tight_layout()
-        fig.savefig(args.figure, dpi=120)
-    if args.json:
-        Path(args.json).write_text(json.dumps(rows, indent=2))
-    return 0 if len(ok) == len(rows) and not math.isnan(total) else 1
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from dynmanip.plotting import plot_learning_curves
+
+    done = [r for r in rows if "curve" in r]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
+    plot_learning_curves([r["curve"] for r in done], ax=a)
+    a.set_title("(a) best search cost so far")
+    # (b) the share of seeds whose search has met the criterion, against rollouts
+    top = max(r["rollouts"] for r in done)
+    grid = np.linspace(0, top, 400)
+    firsts = [r["first_success"] for r in done]
+    share = [np.mean([f is not None and f <= g for f in firsts]) for g in grid]
+    b.step(grid, 100 * np.array(share), where="post", color="C0")
+    b.set_xlabel("rollouts")
+    b.set_ylabel("seeds that met the criterion (%)")
+    b.set_ylim(0, 105)
+    b.grid(alpha=0.3)
+    b.set_title(f"(b) seeds lifting {args.payload:g} kg within 3 deg, 0.2 rad/s")
+    fig.suptitle(f"lift search, {len(done)} seeds, {rows[0]['run']['header']}", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(args.figure, dpi=120)
 
 
 if __name__ == "__main__":

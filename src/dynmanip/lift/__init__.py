@@ -18,17 +18,28 @@ policy); the reproduction of the paper's Figures 5 and 6 is
 from ..robot import wrap_angle
 from ._cmaes import CMAES
 from ._control import POLICY_FORMAT, SwitchingPDPolicy
-from ._encoding import GAIN_LOG_MIN, KD_LOG_MAX, KP_LOG_MAX, PolicyEncoding
-from ._search import BOUND_PENALTY, METHODS, SearchResult, check_search_size, policy_search
+from ._encoding import GAIN_LOG_MIN, KD_LOG_MAX, KP_LOG_MAX, PHASE2_LOG_GAINS, PolicyEncoding
+from ._search import (
+    BOUND_PENALTY,
+    HOLD_PENALTY,
+    METHODS,
+    SearchResult,
+    check_search_size,
+    hold_penalty,
+    policy_search,
+)
 from ._task import (
     LiftTask,
+    StaticLimits,
     SuccessReport,
+    hold_decay_rate,
     holding_gains,
     initial_policy,
     lift_cost,
     lift_success,
     payload_curriculum,
     rollout,
+    static_limits,
     upright_stiffness,
     with_payload,
 )
@@ -37,16 +48,21 @@ __all__ = [
     "BOUND_PENALTY",
     "CMAES",
     "GAIN_LOG_MIN",
+    "HOLD_PENALTY",
     "KD_LOG_MAX",
     "KP_LOG_MAX",
     "LiftTask",
     "METHODS",
+    "PHASE2_LOG_GAINS",
     "POLICY_FORMAT",
     "PolicyEncoding",
     "SearchResult",
+    "StaticLimits",
     "SuccessReport",
     "SwitchingPDPolicy",
     "check_search_size",
+    "hold_decay_rate",
+    "hold_penalty",
     "holding_gains",
     "initial_policy",
     "lift_cost",
@@ -54,6 +70,7 @@ __all__ = [
     "payload_curriculum",
     "policy_search",
     "rollout",
+    "static_limits",
     "upright_stiffness",
     "with_payload",
     "wrap_angle",
