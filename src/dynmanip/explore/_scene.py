@@ -42,6 +42,11 @@ GRID_COLORS = ((215, 215, 215), (150, 150, 150))
 
 GRID_LINE = {"thickness": 1.0, "thickness_units": "screen"}
 
+
+def SCREEN_LINE(pixels: float) -> dict:  # noqa: N802 - reads like the GRID_LINE constant
+    """Keywords of a line ``pixels`` wide on screen, whatever the zoom."""
+    return {"thickness": pixels, "thickness_units": "screen"}
+
 FILLS = (("polytope", 0.35), ("gravity", 0.3), ("ellipsoid", 0.35), ("ball", 0.35))
 """The translucent meshes and their opacities."""
 
@@ -119,11 +124,13 @@ class Scene:
             for name, opacity in FILLS
         }
         seg = np.zeros((1, 2, 3), np.float32)
+        # Lines in screen pixels: viser draws a line of world thickness twice (a core and an
+        # alpha-blended antialiasing fringe), a pass a software renderer pays every frame.
         self.edges = scene.add_line_segments(
-            "/capability/edges", seg, COLORS["edges"], thickness=0.15 * w
+            "/capability/edges", seg, COLORS["edges"], **SCREEN_LINE(1.5)
         )
         self.direction = scene.add_line_segments(
-            "/capability/direction", seg, COLORS["direction"], thickness=0.4 * w
+            "/capability/direction", seg, COLORS["direction"], **SCREEN_LINE(3.0)
         )
         self.arrows = scene.add_arrows(
             "/capability/arrows",
@@ -134,7 +141,7 @@ class Scene:
             head_length=2.5 * w,
         )
         self.links = scene.add_line_segments(
-            "/arm/links", seg, COLORS["arm"], thickness=w if not meshes else 0.3 * w
+            "/arm/links", seg, COLORS["arm"], **SCREEN_LINE(2.0 if meshes else 6.0)
         )
         self.ee = scene.add_icosphere("/arm/end_effector", radius=1.2 * w, color=(0, 0, 0))
         self.visuals = []
