@@ -47,6 +47,7 @@ def SCREEN_LINE(pixels: float) -> dict:  # noqa: N802 - reads like the GRID_LINE
     """Keywords of a line ``pixels`` wide on screen, whatever the zoom."""
     return {"thickness": pixels, "thickness_units": "screen"}
 
+
 FILLS = (("polytope", 0.35), ("gravity", 0.3), ("ellipsoid", 0.35), ("ball", 0.35))
 """The translucent meshes and their opacities."""
 
