@@ -12,7 +12,8 @@ frame's cost grows with the pixels each shader covers and with the triangles:
 no shadows, no image-based lighting (each a pass per frame), the grid drawn as
 thin lines rather than viser's grid plane (a lit shader over the whole floor),
 the translucent fills toon-shaded (cheaper than the physically based default,
-and most of the frame) and the URDF's meshes thinned (:mod:`._simplify`).
+and most of the frame), lines in screen pixels (viser draws a world-thickness
+line twice) and the URDF's meshes thinned (:mod:`._simplify`).
 """
 
 from __future__ import annotations
