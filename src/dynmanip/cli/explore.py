@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import logging
+import os
 import signal
 import socket
 import sys
@@ -12,6 +13,7 @@ import threading
 from pathlib import Path
 
 from .._validation import check_joint_vector
+from ..analysis._kernel import compiled_policy
 from ._common import (
     CLIError,
     add_robot_arguments,
@@ -148,6 +150,11 @@ def run(args: argparse.Namespace) -> int:
     if importlib.util.find_spec("viser") is None:
         raise CLIError(INSTALL_HINT)
     _check_bind(args.host, args.port)
+    if "DYNMANIP_COMPILED" not in os.environ:
+        # A move is one state, 1.5 ms in numpy; the default policy would load the compiled
+        # kernel at the 2048th move and freeze the page for half a second (for seconds the
+        # first time, while numba compiles).  A DYNMANIP_COMPILED the user set still decides.
+        compiled_policy("never")
     robot = robot_from_args(args)
     explorer, meshes = _explorer(args, robot)
     for given, name in ((args.q, "--q"), (args.qd, "--qd")):
