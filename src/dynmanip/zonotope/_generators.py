@@ -38,6 +38,7 @@ __all__ = [
     "pairs",
     "canonical_signs",
     "merge_parallel",
+    "own_tables",
     "pairwise_sines",
     "reduce_generators",
 ]
@@ -60,6 +61,19 @@ def pairs(k: int) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     ii.setflags(write=False)
     jj.setflags(write=False)
     return ii, jj
+
+
+def own_tables(k: int, members: NDArray[np.intp]) -> tuple[NDArray[np.bool_], NDArray[np.float64]]:
+    """Which of ``k`` generators belong to each subset ``members (p, r)`` (indices).
+
+    Returns ``own (p, k)`` bool and ``own_inf (p, k)``: inf on a subset's own
+    generators, 0 elsewhere (added to a projection, it keeps them out of a
+    "lies in this plane" test).
+    """
+    p = members.shape[0]
+    own = np.zeros((p, k), dtype=bool)
+    own[np.arange(p)[:, None], members] = True
+    return own, np.where(own, np.inf, 0.0)
 
 
 def canonical_signs(units: NDArray[np.float64]) -> NDArray[np.float64]:

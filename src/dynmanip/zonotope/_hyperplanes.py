@@ -64,7 +64,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from ._generators import ANGLE_TOL, column_norms, merge_parallel, pairwise_sines
+from ._generators import ANGLE_TOL, column_norms, merge_parallel, own_tables, pairwise_sines
 from ._polygon import zonogon, zonogon_signs
 from ._zonohedron import _first_appearance, _keys, blocks
 
@@ -185,14 +185,6 @@ def _membership(k: int, r: int) -> NDArray[np.intp]:
     return table
 
 
-def _own(k: int, T: NDArray[np.intp], cols: slice):
-    """``own`` (p, k) bool (each subset's own generators) and ``own_inf`` (inf there, else 0)."""
-    p = cols.stop - cols.start
-    own = np.zeros((p, k), dtype=bool)
-    own[np.arange(p)[:, None], T[cols]] = True
-    return own, np.where(own, np.inf, 0.0)
-
-
 def hyperplanes(
     H: NDArray[np.float64],
     norms: NDArray[np.float64],
@@ -252,7 +244,7 @@ def hyperplanes(
         # The support function of the computed normal, own subset included (round-off there).
         offsets[rows, cols] = _sum(aproj, axis=2)[:, :, None]
         dependent = vol < ANGLE_TOL
-        own, own_inf = _own(k, T, cols)
+        own, own_inf = own_tables(k, T[cols])
         third = (aproj + own_inf <= limit[rows][:, None, :]) & ~dependent[:, :, None]
         flagged = _any(third, axis=2)
         odd = _any(dependent, axis=1) | _any(flagged, axis=1)

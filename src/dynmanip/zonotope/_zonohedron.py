@@ -49,7 +49,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from ._generators import ANGLE_TOL, column_norms, merge_parallel, pairs
+from ._generators import ANGLE_TOL, column_norms, merge_parallel, own_tables, pairs
 from ._polygon import zonogon, zonogon_signs
 
 __all__ = ["BLOCK", "Zonohedron", "blocks", "pair_numbers", "zonohedron", "zonohedron_polygons"]
@@ -147,10 +147,7 @@ def _own_tables(k: int, start: int, stop: int):
     """Read-only ``own`` (p, k) bool (each pair's own two generators) and ``own_inf`` (inf
     on the own ones, 0 elsewhere) for the pairs ``start:stop``."""
     ii, jj = pairs(k)
-    rows = np.arange(stop - start)
-    own = np.zeros((stop - start, k), dtype=bool)
-    own[rows, ii[start:stop]] = own[rows, jj[start:stop]] = True
-    own_inf = np.where(own, np.inf, 0.0)
+    own, own_inf = own_tables(k, np.column_stack([ii[start:stop], jj[start:stop]]))
     for arr in (own, own_inf):
         arr.setflags(write=False)
     return own, own_inf
