@@ -168,9 +168,9 @@ def test_a_refused_state_is_named_as_the_numpy_kernel_names_it(broken):
 def test_one_state_and_the_empty_stack():
     panda = load_robot("panda")
     terms = panda.batch_terms(*_states(panda, 3, seed=9))
-    one = terms.replace(**{f: getattr(terms, f)[1:2] for f in terms.__dataclass_fields__})
+    one = terms[1:2]
     assert_same(*_both(one, panda.tau_min, panda.tau_max))
-    empty = terms.replace(**{f: getattr(terms, f)[:0] for f in terms.__dataclass_fields__})
+    empty = terms[:0]
     fast = kernel.evaluate(empty, panda.tau_min, panda.tau_max)
     assert fast.margin.shape == (0,) and fast.polytopes.normals.shape == (0, 42, 3)
 

@@ -133,8 +133,11 @@ class BatchTerms:
         return summary_repr(self, states=N, n=n, m=m)
 
     def __getitem__(self, index):
+        """State ``index`` (an int) as :class:`DynamicsTerms`; a slice or an index array of
+        states as :class:`BatchTerms`."""
+        one = isinstance(index, int | np.integer)
         return build(
-            BatchTerms if isinstance(index, slice) else DynamicsTerms,
+            DynamicsTerms if one else BatchTerms,
             q=self.q[index],
             qd=self.qd[index],
             M=self.M[index],

@@ -227,11 +227,7 @@ def _general(terms, tau_min, tau_max, direction, task_scale, radius, tau_frictio
         margin = margin_batch(weighted)
     else:
         margin = margin_batch(polytopes)
-    directional = None
-    if direction is not None:
-        directional = directional_batch(
-            polytopes.normals, polytopes.offsets, polytopes.tolerance, direction
-        )
+    directional = _directional(polytopes, direction)
     return Evaluation(
         x_vel=x_vel,
         x_grav=x_grav,
@@ -258,8 +254,8 @@ _POLICIES = {
     **dict.fromkeys(("always", "1", "true", "yes", "on"), "always"),
     **dict.fromkeys(("never", "0", "false", "no", "off"), "never"),
 }
-_policy: list[str] = []  # the compiled-kernel policy of this process, once read
-_counted = [0]  # 3-D states the numpy kernel has analysed while the policy is "auto"
+_policy: str | None = None  # the compiled-kernel policy of this process, once read
+_counted = 0  # 3-D states the numpy kernel has analysed while the policy is "auto"
 _chosen: tuple = ()  # (the compiled kernel or None,) once the policy has chosen; replaced whole
 
 
@@ -273,15 +269,15 @@ def compiled_policy(policy: str | None = None) -> str:
     gives the same results to round-off, but for the ellipsoid's axes within a
     repeated radius, where any orthonormal basis is the ellipsoid's.
     """
-    global _chosen
+    global _chosen, _policy
     if policy is not None:
         if policy not in _POLICIES or not policy:
             raise ValueError(
                 f"the compiled-kernel policy must be one of auto, always, never; got {policy!r}"
             )
-        _policy[:] = [_POLICIES[policy]]
+        _policy = _POLICIES[policy]
         _chosen = ()  # chosen again at the next call
-    elif not _policy:
+    elif _policy is None:
         value = os.environ.get("DYNMANIP_COMPILED", "auto").strip().lower()
         if value not in _POLICIES:
             warnings.warn(
@@ -289,8 +285,8 @@ def compiled_policy(policy: str | None = None) -> str:
                 RuntimeWarning,
                 stacklevel=2,
             )
-        _policy[:] = [_POLICIES.get(value, "auto")]
-    return _policy[0]
+        _policy = _POLICIES.get(value, "auto")
+    return _policy
 
 
 def compiled_kernel(states: int = 0) -> ModuleType | None:
@@ -301,7 +297,7 @@ def compiled_kernel(states: int = 0) -> ModuleType | None:
     has analysed fewer than :data:`COMPILE_AFTER` states so far (these
     ``states`` included), or when the compiled kernel cannot be loaded.
     """
-    global _chosen
+    global _chosen, _counted
     chosen = _chosen
     if chosen:
         return chosen[0]
@@ -309,8 +305,8 @@ def compiled_kernel(states: int = 0) -> ModuleType | None:
     if policy == "never":
         return None
     if policy == "auto":
-        _counted[0] += states
-        if _counted[0] < COMPILE_AFTER:
+        _counted += states
+        if _counted < COMPILE_AFTER:
             return None
     _chosen = (load_compiled(),)
     return _chosen[0]
@@ -363,7 +359,7 @@ def _generic_first(compiled, terms, tau_min, tau_max, direction, tau_friction) -
     axes, radii, margin = fast.axes, fast.radii, fast.margin
     if other is not None:  # degenerate polytopes, or zero acceleration outside: in numpy
         rest = _general(
-            _rows(terms, other),
+            terms[other],
             tau_min if tau_min.ndim == 1 else tau_min[other],
             tau_max if tau_max.ndim == 1 else tau_max[other],
             None,
@@ -380,12 +376,15 @@ def _generic_first(compiled, terms, tau_min, tau_max, direction, tau_friction) -
         )
         for name in _SCATTERED:
             getattr(polytopes, name)[other] = getattr(rest.polytopes, name)
-    directional = None
-    if direction is not None:
-        directional = directional_batch(
-            polytopes.normals, polytopes.offsets, polytopes.tolerance, direction
-        )
+    directional = _directional(polytopes, direction)
     return Evaluation(*x, polytopes, axes, radii, margin, directional)
+
+
+def _directional(polytopes: ZonotopeBatch, direction) -> NDArray[np.float64] | None:
+    """The largest acceleration along ``direction`` for each polytope (None without one)."""
+    if direction is None:
+        return None
+    return directional_batch(polytopes.normals, polytopes.offsets, polytopes.tolerance, direction)
 
 
 _SCATTERED = (
@@ -393,8 +392,3 @@ _SCATTERED = (
     "edges",
 )  # fmt: skip
 """The :class:`ZonotopeBatch` arrays of the states the general kernel computed."""
-
-
-def _rows(terms: BatchTerms, rows: NDArray[np.intp]) -> BatchTerms:
-    """The states ``rows`` of a stack."""
-    return terms.replace(**{f: getattr(terms, f)[rows] for f in terms.__dataclass_fields__})
