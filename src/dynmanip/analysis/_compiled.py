@@ -41,6 +41,8 @@ it in about half a second.
 
 from __future__ import annotations
 
+import functools
+
 import numba
 import numpy as np
 from numpy.typing import NDArray
@@ -361,16 +363,10 @@ def _frozen(a: NDArray[np.float64]) -> NDArray[np.float64]:
     return frozen
 
 
-class _Zeros(dict):
-    """One row of n zeros per n: the friction of ideal actuators (the loop only reads it)."""
-
-    def __missing__(self, n: int) -> NDArray[np.float64]:
-        zeros = np.zeros((1, n))
-        self[n] = zeros
-        return zeros
-
-
-_NO_FRICTION = _Zeros()
+@functools.lru_cache(maxsize=16)
+def _no_friction(n: int) -> NDArray[np.float64]:
+    """One row of n zeros: the friction of ideal actuators (the loop only reads it)."""
+    return np.zeros((1, n))
 
 
 class Generic:
@@ -446,7 +442,7 @@ def evaluate_generic(
     out.other = _evaluate(
         *(_plain(a) for a in (M, J, C, G, jdot_qdot)),
         _frozen(tau_min.reshape(-1, n)), _frozen(tau_max.reshape(-1, n)),
-        _plain(tau_friction) if has_friction else _NO_FRICTION[n], has_friction,
+        _plain(tau_friction) if has_friction else _no_friction(n), has_friction,
         *out._blocks, _tolerances(),
     )  # fmt: skip
     return out
