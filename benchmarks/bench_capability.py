@@ -181,7 +181,7 @@ def profile(robot, Q, QD, repeat: int, clock) -> dict:
             "compiled kernel (M check .. facets, r*)",
             lambda: kernel.evaluate_generic(*args),
         )
-    ev = _time(lambda: evaluate(terms, lo, hi, shapes_checked=True), repeat, clock)[0]
+    ev = _time(lambda: evaluate(terms, lo, hi, own_terms=True), repeat, clock)[0]
     done = sum(v for k, v in out["batched"].items() if not k.startswith("terms"))
     out["batched"]["assembly (polytope batch, numpy states)"] = max(0.0, 1e6 * ev / N - done)
     total = _time(lambda: _batch(terms, lo, hi, None, robot.name, True), repeat, clock)[0]
@@ -227,7 +227,7 @@ def profile(robot, Q, QD, repeat: int, clock) -> dict:
     res = step(
         "single",
         "kernel on a stack of one",
-        lambda: evaluate(one, lo, hi, shapes_checked=True),
+        lambda: evaluate(one, lo, hi, own_terms=True),
         1,
         reps,
     )

@@ -98,7 +98,7 @@ def _evaluate(
     d,
     act: ActuatorModel | None,
     units: RadiusUnits = _EUCLIDEAN,
-    shapes_checked: bool = False,
+    own_terms: bool = False,
 ):
     a = _actuation(act, terms.qd, lo, hi)
     result = evaluate(
@@ -109,7 +109,7 @@ def _evaluate(
         tau_friction=a.tau_friction,
         task_scale=units.scale,
         radius=units.undefined is None,
-        shapes_checked=shapes_checked,
+        own_terms=own_terms,
     )
     return result, a
 
@@ -249,7 +249,7 @@ def analyze(
     lo, hi = torque_limits(robot)
     units = radius_units(robot)
     terms = robot.batch_terms(q[None], qd[None], check_input=False)
-    own = isinstance(robot, Robot)  # the adapter's terms have their shapes by construction
+    own = isinstance(robot, Robot)  # the adapter's terms: right shapes, C-ordered float64
     result, a = _evaluate(terms, lo, hi, d, actuators_of(robot), units, own)
     return _single(result, terms[0], robot.name, d, a, units, robot.task_axes)
 

@@ -414,6 +414,8 @@ def evaluate_generic(
     tau_min: NDArray[np.float64],
     tau_max: NDArray[np.float64],
     tau_friction: NDArray[np.float64] | None = None,
+    *,
+    plain: bool = False,
 ) -> Generic:
     """The capability analysis of the generic states of a 3-D task stack.
 
@@ -428,6 +430,9 @@ def evaluate_generic(
     tau_min, tau_max : (n,) or (N, n) ndarray
         Validated torque limits.
     tau_friction : (N, n) ndarray, optional
+    plain : bool, default False
+        True promises writable C-ordered float64 terms (a ``Robot``'s own), which
+        are then passed to the loop without the check of :func:`_plain`.
 
     Returns
     -------
@@ -440,7 +445,7 @@ def evaluate_generic(
         tau_min, tau_max = np.broadcast_arrays(tau_min, tau_max)  # one per state, both
     has_friction = tau_friction is not None
     out.other = _evaluate(
-        *(_plain(a) for a in (M, J, C, G, jdot_qdot)),
+        *((M, J, C, G, jdot_qdot) if plain else [_plain(a) for a in (M, J, C, G, jdot_qdot)]),
         _frozen(tau_min.reshape(-1, n)), _frozen(tau_max.reshape(-1, n)),
         _plain(tau_friction) if has_friction else _no_friction(n), has_friction,
         *out._blocks, _tolerances(),

@@ -148,7 +148,7 @@ def evaluate(
     task_scale: NDArray[np.float64] | None = None,
     radius: bool = True,
     tau_friction: NDArray[np.float64] | None = None,
-    shapes_checked: bool = False,
+    own_terms: bool = False,
 ) -> Evaluation:
     """The capability analysis of a stack of states from their dynamics terms.
 
@@ -169,9 +169,9 @@ def evaluate(
         weights): it is NaN.
     tau_friction : (N, n) ndarray, optional
         Friction torques ``tau_f`` the actuators must supply; none by default.
-    shapes_checked : bool, default False
-        True promises terms of consistent shapes (a
-        :class:`~dynmanip.robot.Robot`'s own), whose check is then skipped.
+    own_terms : bool, default False
+        True promises a :class:`~dynmanip.robot.Robot`'s own terms: consistent
+        shapes and writable C-ordered float64 arrays, whose checks are then skipped.
 
     Returns
     -------
@@ -183,7 +183,7 @@ def evaluate(
         Naming the first state (of several) with non-finite terms or a mass
         matrix that is not symmetric positive definite.
     """
-    if not shapes_checked:
+    if not own_terms:
         check_term_shapes(terms)
     N, m, n = terms.J.shape
     # the compiled case: a 3-D task with Euclidean r* (weighted or undefined r*: numpy)
@@ -191,7 +191,7 @@ def evaluate(
     compiled = compiled_kernel(N) if common else None
     if compiled is None:
         return _general(terms, tau_min, tau_max, direction, task_scale, radius, tau_friction)
-    return _generic_first(compiled, terms, tau_min, tau_max, direction, tau_friction)
+    return _generic_first(compiled, terms, tau_min, tau_max, direction, tau_friction, own_terms)
 
 
 def _general(terms, tau_min, tau_max, direction, task_scale, radius, tau_friction) -> Evaluation:
@@ -332,10 +332,20 @@ def load_compiled() -> ModuleType | None:
     return _compiled
 
 
-def _generic_first(compiled, terms, tau_min, tau_max, direction, tau_friction) -> Evaluation:
+def _generic_first(
+    compiled, terms, tau_min, tau_max, direction, tau_friction, own_terms=False
+) -> Evaluation:
     """:func:`evaluate` of a 3-D task: the compiled case, the other states in numpy."""
     fast = compiled.evaluate_generic(
-        terms.M, terms.J, terms.C, terms.G, terms.jdot_qdot, tau_min, tau_max, tau_friction
+        terms.M,
+        terms.J,
+        terms.C,
+        terms.G,
+        terms.jdot_qdot,
+        tau_min,
+        tau_max,
+        tau_friction,
+        plain=own_terms,
     )
     other = np.flatnonzero(fast.flag) if fast.other else None
     if other is not None and np.logical_or.reduce(fast.flag[other] <= 3):
